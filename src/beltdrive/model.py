@@ -1,0 +1,371 @@
+"""The drive model: what the user describes, validated on load.
+
+A drive file is TOML.  Every quantity is in SI units and the unit is part of
+the key name (``radius_m``, ``step_s``, ...).  Unknown keys are errors.  The
+model holds no arrays a solver needs; :mod:`beltdrive.system` compiles it.
+
+Sign conventions
+----------------
+* The plane is (x, y); angles and angular velocities are positive
+  counterclockwise, seen from +z.
+* The belt runs along ``belt.route`` (default: the order of ``[[pulleys]]``)
+  and wraps every pulley on its inner side, counterclockwise.  A positive
+  pulley speed therefore moves the belt forward along the route.  The route
+  must go counterclockwise around the layout.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+__all__ = [
+    "DriveFileError",
+    "Drive",
+    "Belt",
+    "Ring",
+    "Pulley",
+    "Drive_",
+    "Solver",
+    "Output",
+    "Contact",
+    "load_drive",
+    "parse_drive",
+]
+
+
+class DriveFileError(ValueError):
+    """A drive file that cannot be used; the message names the field and the reason."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+Vec2 = tuple[float, float]
+PosFloat = Annotated[float, Field(gt=0)]
+NonNegFloat = Annotated[float, Field(ge=0)]
+
+
+# --------------------------------------------------------------------------- profiles
+class Constant(_Strict):
+    """``value`` for all t."""
+
+    type: Literal["constant"]
+    value: float
+
+
+class Ramp(_Strict):
+    """Linear rise from ``start`` at t = 0 to ``value`` at ``ramp_time_s``, then constant (Eqs. 41-42)."""
+
+    type: Literal["ramp"]
+    value: float
+    ramp_time_s: PosFloat
+    start: float = 0.0
+
+
+class RampHarmonic(_Strict):
+    """Ramp as :class:`Ramp`; after ``ramp_time_s`` adds ``amplitude*sin(2*pi*frequency_hz*t + phase_rad)`` (Eq. 43).
+
+    The sine uses absolute time t, as Eq. (43) does.
+    """
+
+    type: Literal["ramp_harmonic"]
+    value: float
+    ramp_time_s: PosFloat
+    amplitude: float
+    frequency_hz: PosFloat
+    phase_rad: float = 0.0
+    start: float = 0.0
+
+
+class Table(_Strict):
+    """Piecewise-linear interpolation of (time_s, value); constant outside the table."""
+
+    type: Literal["table"]
+    time_s: list[float] = Field(min_length=2)
+    value: list[float] = Field(min_length=2)
+
+    @model_validator(mode="after")
+    def _check(self) -> "Table":
+        if len(self.time_s) != len(self.value):
+            raise ValueError("time_s and value must have the same length")
+        if any(b <= a for a, b in zip(self.time_s, self.time_s[1:])):
+            raise ValueError("time_s must be strictly increasing")
+        return self
+
+
+class Sum(_Strict):
+    """Sum of other profiles."""
+
+    type: Literal["sum"]
+    terms: list["Profile"] = Field(min_length=1)
+
+
+Profile = Annotated[Union[Constant, Ramp, RampHarmonic, Table, Sum], Field(discriminator="type")]
+Sum.model_rebuild()
+
+
+class Drive_(_Strict):
+    """How a pulley is driven.
+
+    kind = "speed": angular velocity prescribed by ``profile`` [rad/s]; the joint
+    reaction torque is an output.  kind = "torque": external torque ``profile``
+    [N m] applied (positive counterclockwise).  kind = "free": no external torque.
+    """
+
+    kind: Literal["speed", "torque", "free"]
+    profile: Profile | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> "Drive_":
+        if self.kind != "free" and self.profile is None:
+            raise ValueError(f"a '{self.kind}' drive needs a profile")
+        if self.kind == "free" and self.profile is not None:
+            raise ValueError("a 'free' pulley takes no profile")
+        return self
+
+
+# --------------------------------------------------------------------------- parts
+class Pulley(_Strict):
+    """A rigid pulley, revolute joint to ground at ``center_m`` (point P, Fig. 1).
+
+    ``eccentricity_m`` is the vector from P to the geometric centre in the
+    pulley frame (at theta = 0 it is also the global offset).  ``inertia_kg_m2``
+    is about the geometric centre (= centre of mass); the inertia about P adds
+    mass_kg * |e|^2.
+    """
+
+    name: str = Field(min_length=1)
+    center_m: Vec2
+    radius_m: PosFloat
+    inertia_kg_m2: PosFloat
+    mass_kg: PosFloat = 1.0
+    eccentricity_m: Vec2 = (0.0, 0.0)
+    initial_angle_rad: float = 0.0
+    friction: NonNegFloat = 0.8
+    static_friction: NonNegFloat | None = None
+    drive: Drive_ = Drive_(kind="free")
+
+    @property
+    def mu_sliding(self) -> float:
+        return self.friction
+
+    @property
+    def mu_static(self) -> float:
+        return self.friction if self.static_friction is None else self.static_friction
+
+    @model_validator(mode="after")
+    def _check(self) -> "Pulley":
+        e = math.hypot(*self.eccentricity_m)
+        if e >= self.radius_m:
+            raise ValueError("eccentricity_m must be smaller than radius_m")
+        if self.static_friction is not None and self.static_friction < self.friction:
+            raise ValueError("static_friction must not be smaller than friction")
+        return self
+
+
+class Ring(_Strict):
+    """Initial shape of a belt with no pulleys: a circle."""
+
+    center_m: Vec2 = (0.0, 0.0)
+    radius_m: PosFloat
+
+
+class Belt(_Strict):
+    """The belt: material, cross-section, mesh and initial state (Table 1 symbols in brackets)."""
+
+    density_kg_m3: PosFloat  # rho
+    youngs_modulus_Pa: PosFloat  # E
+    damping_Pa_s: NonNegFloat = 0.0  # eta, Kelvin model Eq. (1)
+    area_m2: PosFloat  # A
+    inertia_m4: PosFloat  # I
+    elements: Annotated[int, Field(ge=3)]
+    natural_length_m: PosFloat | None = None
+    initial_tension_N: float | None = None
+    initial_speed_m_s: float = 0.0
+    route: list[str] | None = None
+    ring: Ring | None = None
+    reduced_axial_integration: bool = False
+
+    @model_validator(mode="after")
+    def _check(self) -> "Belt":
+        if (self.natural_length_m is None) == (self.initial_tension_N is None):
+            raise ValueError("give exactly one of natural_length_m and initial_tension_N")
+        if self.initial_tension_N is not None and self.initial_tension_N <= -self.youngs_modulus_Pa * self.area_m2 * 0.4:
+            raise ValueError("initial_tension_N is too compressive to be meaningful")
+        return self
+
+
+class Contact(_Strict):
+    """Belt-pulley contact parameters (Section 3).
+
+    Velocity tolerances decide set membership, Eq. (28): |gN_dot| below
+    ``normal_velocity_tol_m_s`` counts as zero (continuous contact), |gT_dot|
+    below ``tangential_velocity_tol_m_s`` as zero (possibly sticking).
+    """
+
+    enabled: bool = True
+    penalty_stiffness_N_m: PosFloat = 5e6  # K_p
+    penalty_damping_N_s_m: NonNegFloat = 3e2  # C_p
+    points: list[Annotated[float, Field(ge=0, le=1)]] = [0.25, 0.75]
+    wrap_edge_points: list[Annotated[float, Field(ge=0, le=1)]] = [0.0, 0.5, 1.0]
+    normal_velocity_tol_m_s: PosFloat | None = None
+    tangential_velocity_tol_m_s: PosFloat | None = None
+
+
+class Solver(_Strict):
+    """Time integration: fixed-step classical RK4 (Section 3.2)."""
+
+    integrator: Literal["rk4"] = "rk4"
+    step_s: PosFloat
+    t_end_s: PosFloat
+    output_interval_s: PosFloat | None = None
+    progress: bool = True
+
+    @model_validator(mode="after")
+    def _check(self) -> "Solver":
+        if self.step_s > self.t_end_s:
+            raise ValueError("step_s must not be larger than t_end_s")
+        if self.output_interval_s is not None:
+            if self.output_interval_s < self.step_s:
+                raise ValueError("output_interval_s must not be smaller than step_s")
+            if self.output_interval_s > self.t_end_s:
+                raise ValueError("output_interval_s must not be larger than t_end_s")
+        return self
+
+
+class Output(_Strict):
+    """What to record.  ``window_s`` = [start, end] of the steady-state averaging window."""
+
+    window_s: tuple[float, float] | None = None
+    nodes: bool = True
+    belt_points_per_element: Annotated[int, Field(ge=1, le=8)] = 1
+
+    @field_validator("window_s")
+    @classmethod
+    def _win(cls, v: tuple[float, float] | None) -> tuple[float, float] | None:
+        if v is not None and not (0 <= v[0] < v[1]):
+            raise ValueError("window_s must be [start, end] with 0 <= start < end")
+        return v
+
+
+class Drive(_Strict):
+    """A whole belt drive as described in a drive file."""
+
+    name: str = "drive"
+    gravity_m_s2: Vec2 = (0.0, 0.0)
+    belt: Belt
+    pulleys: list[Pulley] = []
+    contact: Contact = Contact()
+    solver: Solver
+    output: Output = Output()
+
+    @model_validator(mode="after")
+    def _check(self) -> "Drive":
+        names = [p.name for p in self.pulleys]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"pulley names must be unique: {sorted(dup)}")
+        if not self.pulleys and self.belt.ring is None:
+            raise ValueError("a belt with no pulleys needs belt.ring (its initial circle)")
+        if self.pulleys and self.belt.ring is not None:
+            raise ValueError("belt.ring is only for a belt with no pulleys")
+        if self.pulleys and len(self.pulleys) < 2:
+            raise ValueError("a closed belt needs at least two pulleys")
+        if self.belt.route is not None:
+            unknown = [r for r in self.belt.route if r not in names]
+            if unknown:
+                raise ValueError(f"belt.route names unknown pulleys {unknown}")
+            if sorted(self.belt.route) != sorted(names):
+                raise ValueError("belt.route must list every pulley exactly once")
+        for i, a in enumerate(self.pulleys):
+            for b in self.pulleys[i + 1:]:
+                ca = _geom_centre(a)
+                cb = _geom_centre(b)
+                d = math.hypot(ca[0] - cb[0], ca[1] - cb[1])
+                if d <= a.radius_m + b.radius_m:
+                    raise ValueError(f"pulleys '{a.name}' and '{b.name}' overlap")
+        if self.output.window_s is not None and self.output.window_s[1] > self.solver.t_end_s * (1 + 1e-12):
+            raise ValueError("output.window_s ends after solver.t_end_s")
+        return self
+
+    @property
+    def route(self) -> list[Pulley]:
+        """Pulleys in the belt's running order."""
+        if self.belt.route is None:
+            return list(self.pulleys)
+        by = {p.name: p for p in self.pulleys}
+        return [by[n] for n in self.belt.route]
+
+    @property
+    def window(self) -> tuple[float, float]:
+        """Averaging window; default: the last third of the run."""
+        if self.output.window_s is not None:
+            return self.output.window_s
+        return (2.0 * self.solver.t_end_s / 3.0, self.solver.t_end_s)
+
+
+def _geom_centre(p: Pulley) -> tuple[float, float]:
+    c, s = math.cos(p.initial_angle_rad), math.sin(p.initial_angle_rad)
+    ex, ey = p.eccentricity_m
+    return (p.center_m[0] + c * ex - s * ey, p.center_m[1] + s * ex + c * ey)
+
+
+def _format_errors(err: ValidationError) -> str:
+    lines = []
+    for e in err.errors():
+        loc = ".".join(str(x) for x in e["loc"] if not _is_union_tag(x))
+        msg = e["msg"]
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif e["type"] == "missing":
+            msg = "missing required field"
+        msg = msg.removeprefix("Value error, ")
+        lines.append(f"{loc or '(file)'}: {msg}")
+    return "\n".join(lines)
+
+
+def _is_union_tag(x: object) -> bool:
+    return isinstance(x, str) and x in {"constant", "ramp", "ramp_harmonic", "table", "sum"}
+
+
+def parse_drive(data: dict, name: str = "drive") -> Drive:
+    """Validate a drive description given as a dict (the parsed TOML)."""
+    data = dict(data)
+    data.setdefault("name", name)
+    try:
+        return Drive.model_validate(data)
+    except ValidationError as err:
+        raise DriveFileError(_format_errors(err)) from None
+
+
+def load_drive(path: str | Path) -> Drive:
+    """Read and validate a TOML drive file.
+
+    Raises
+    ------
+    DriveFileError
+        With one line per problem, ``field.path: reason``.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise DriveFileError(f"{path}: cannot read file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DriveFileError(f"{path}: not valid TOML ({exc})") from None
+    return parse_drive(data, name=path.stem)
