@@ -1,0 +1,85 @@
+"""Command-line interface: ``beltdrive run``, ``beltdrive analytic``.
+
+Exit status: 0 success, 1 the simulation failed (results so far are written),
+2 invalid input, 3 no steady state exists (analytic: gross slip).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="beltdrive",
+        description="Belt-drive dynamics: ANCF belt, rigid pulleys, LCP contact with Coulomb friction.",
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    run = sub.add_parser(
+        "run",
+        help="simulate a drive file and write results.nc and summary.json",
+        description="Simulate the drive described by DRIVE (TOML) and write DIR/results.nc "
+        "(NetCDF time series) and DIR/summary.json (means over the averaging window).",
+    )
+    run.add_argument("drive", metavar="DRIVE", help="drive file (TOML)")
+    run.add_argument("--out", metavar="DIR", default=None,
+                     help="output folder (default: out/<drive name>)")
+    run.add_argument("--t-end", type=float, default=None, metavar="S",
+                     help="end time [s] overriding solver.t_end_s (e.g. for a short trial run)")
+    run.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
+    try:
+        from . import analytic
+
+        analytic.add_parser(sub)
+    except ImportError:  # pragma: no cover
+        pass
+    return p
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .geometry import GeometryError
+    from .model import DriveFileError, load_drive
+    from .simulation import simulate
+
+    try:
+        drive = load_drive(args.drive)
+        if args.t_end is not None and args.t_end <= 0:
+            raise DriveFileError("--t-end: must be positive")
+        from .system import compile_drive
+
+        system = compile_drive(drive)
+    except (DriveFileError, GeometryError) as exc:
+        print(f"error: {args.drive}:\n  " + str(exc).replace("\n", "\n  "), file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else Path("out") / drive.name
+    t_end = args.t_end if args.t_end is not None else None
+    outcome = simulate(drive, out_dir=out, progress=not args.no_progress, system=system, t_end=t_end)
+    s = outcome.summary
+    print(f"{drive.name}: {outcome.integration.message}; {s['performance']['steps']} steps in "
+          f"{s['performance']['wall_time_s']:.1f} s; results in {out}/results.nc, {out}/summary.json")
+    if not outcome.success:
+        print(f"error: {outcome.integration.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "run":
+        return _run(args)
+    if args.command == "analytic":
+        from . import analytic
+
+        return analytic.run_cli(args)
+    parser.print_help()
+    return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

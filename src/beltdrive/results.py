@@ -1,0 +1,122 @@
+"""Results: samples taken during a run, the NetCDF file and the summary.
+
+``results.nc`` (NetCDF4 through xarray) holds, against ``time`` [s]:
+
+* ``theta_rad``, ``omega_rad_s``, ``drive_torque_Nm`` (applied torque of a
+  torque-driven pulley; joint torque that realises the speed of a speed-driven
+  one), ``belt_torque_Nm`` (torque the belt exerts on the pulley) — dims (time, pulley);
+* ``nodes`` — nodal coordinates [x, y, x', y'] (dims time, node, coord);
+* ``axial_force_N`` — true axial force at the recorded belt points (dims time, bp),
+  with their material coordinate ``bp_x_m``;
+* ``kinetic_energy_J``, ``strain_energy_J`` of the belt;
+* contact and span quantities when the drive has contact (see :mod:`beltdrive.contact`).
+
+``summary.json`` holds the means over the averaging window (see README).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Recorder", "write_results"]
+
+
+@dataclass
+class Recorder:
+    """Collects samples of a :class:`~beltdrive.system.CompiledSystem` at output times."""
+
+    system: object
+    points_per_element: int = 1
+    record_nodes: bool = True
+    data: dict = field(default_factory=dict)
+    times: list = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        k = self.points_per_element
+        self.bp_xi = (np.arange(k) + 0.5) / k
+
+    def __call__(self, t: float, y: np.ndarray) -> None:
+        sysm = self.system
+        info: dict = {}
+        sysm.rhs(t, y, info)
+        sysm.counters["rhs"] -= 1  # sampling is not part of the integration cost
+        q, qd, theta, _ = sysm.split(y)
+        E = sysm.mesh.element_coords(q)
+        Ed = sysm.mesh.element_rates(qd)
+        rec = {
+            "theta_rad": theta.copy(),
+            "omega_rad_s": info["omega"].copy(),
+            "drive_torque_Nm": info["drive_torque"].copy(),
+            "belt_torque_Nm": info["belt_torque"].copy(),
+            "axial_force_N": sysm.mesh.element.axial_force(E, Ed, self.bp_xi).ravel(),
+            "kinetic_energy_J": sysm.mesh.kinetic_energy(qd),
+            "strain_energy_J": sysm.mesh.strain_energy(q),
+        }
+        if self.record_nodes:
+            rec["nodes"] = sysm.mesh.nodes(q)
+        for key, val in info.get("record", {}).items():
+            rec[key] = val
+        self.times.append(t)
+        for key, val in rec.items():
+            self.data.setdefault(key, []).append(np.asarray(val))
+
+    # ------------------------------------------------------------ output
+    def dataset(self, attrs: dict | None = None):
+        """The samples as an :class:`xarray.Dataset` (CF-style units in attributes)."""
+        import xarray as xr
+
+        sysm = self.system
+        L = sysm.mesh.element.L
+        n_el = sysm.mesh.n_elements
+        coords = {
+            "time": ("time", np.asarray(self.times), {"units": "s", "long_name": "time"}),
+            "pulley": ("pulley", np.array(sysm.pulleys.names, dtype=object)),
+            "bp": ("bp", np.arange(n_el * self.points_per_element)),
+            "node": ("node", np.arange(sysm.mesh.n_nodes)),
+            "coord": ("coord", np.array(["x", "y", "dx_dX", "dy_dX"], dtype=object)),
+        }
+        bp_x = ((np.arange(n_el)[:, None] + self.bp_xi[None, :]) * L).ravel()
+        dims = {
+            "theta_rad": (("time", "pulley"), "rad", "pulley angle"),
+            "omega_rad_s": (("time", "pulley"), "rad s-1", "pulley angular velocity"),
+            "drive_torque_Nm": (("time", "pulley"), "N m", "applied or joint torque"),
+            "belt_torque_Nm": (("time", "pulley"), "N m", "torque exerted by the belt"),
+            "axial_force_N": (("time", "bp"), "N", "true axial force of the belt"),
+            "kinetic_energy_J": (("time",), "J", "belt kinetic energy"),
+            "strain_energy_J": (("time",), "J", "belt strain energy"),
+            "nodes": (("time", "node", "coord"), "m", "nodal coordinates (slopes dimensionless)"),
+        }
+        extra = getattr(sysm.contact, "record_layout", {}) if sysm.contact is not None else {}
+        dims.update(extra.get("vars", {}))
+        coords.update(extra.get("coords", {}))
+        data_vars = {}
+        for key, vals in self.data.items():
+            d, units, long = dims[key]
+            data_vars[key] = (d, np.stack(vals) if vals else np.zeros((0,)), {"units": units, "long_name": long})
+        ds = xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs or {})
+        ds["bp_x_m"] = ("bp", bp_x, {"units": "m", "long_name": "material coordinate of recorded belt point"})
+        return ds
+
+    def window_mean(self, key: str, window: tuple[float, float]) -> np.ndarray | None:
+        """Mean of a recorded quantity over samples with window[0] <= t <= window[1]."""
+        t = np.asarray(self.times)
+        sel = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
+        if not np.any(sel) or key not in self.data:
+            return None
+        return np.mean(np.stack(self.data[key])[sel], axis=0)
+
+
+def write_results(out_dir: str | Path, dataset, summary: dict) -> None:
+    """Write ``results.nc`` and ``summary.json`` into ``out_dir`` (created if needed)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ds = dataset.copy()
+    for name in list(ds.variables):
+        if ds[name].dtype == object:
+            ds[name] = ds[name].astype(str)
+    ds.to_netcdf(out / "results.nc")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -1,0 +1,114 @@
+"""Running a drive: compile, integrate, record, summarise.
+
+:func:`simulate` is the one entry point used by the CLI and by scripts.  A run
+that fails (divergence, an unsolvable contact problem) still returns every
+sample taken so far with ``status != 0`` and a message.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .integrate import IntegrationResult, rk4
+from .model import Drive
+from .results import Recorder, write_results
+from .system import CompiledSystem, compile_drive
+
+__all__ = ["RunOutcome", "simulate"]
+
+
+@dataclass
+class RunOutcome:
+    system: CompiledSystem
+    recorder: Recorder
+    integration: IntegrationResult
+    summary: dict
+
+    @property
+    def success(self) -> bool:
+        return self.integration.success
+
+    def dataset(self):
+        return self.recorder.dataset(attrs=_attrs(self.system.drive, self.integration))
+
+
+def _attrs(drive: Drive, res: IntegrationResult) -> dict:
+    return {
+        "title": f"beltdrive results for {drive.name}",
+        "drive": drive.name,
+        "status": int(res.status),
+        "message": res.message,
+        "Conventions": "CF-1.8",
+        "source": "beltdrive",
+    }
+
+
+def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | None = None,
+             system: CompiledSystem | None = None, t_end: float | None = None) -> RunOutcome:
+    """Run ``drive`` and (optionally) write ``results.nc`` and ``summary.json`` to ``out_dir``."""
+    sysm = system if system is not None else compile_drive(drive)
+    sol = drive.solver
+    t_end = sol.t_end_s if t_end is None else t_end
+    step = sol.step_s
+    out_dt = sol.output_interval_s if sol.output_interval_s is not None else max(step, t_end / 500.0)
+    every = max(1, int(round(out_dt / step)))
+    rec = Recorder(sysm, points_per_element=drive.output.belt_points_per_element,
+                   record_nodes=drive.output.nodes)
+    sysm.counters["rhs"] = 0
+    if sysm.contact is not None:
+        sysm.contact.reset_counters()
+    res = rk4(sysm.rhs, sysm.y0, t_end, step, every, rec,
+              progress=sol.progress if progress is None else progress)
+    summary = make_summary(sysm, rec, res, t_end)
+    outcome = RunOutcome(system=sysm, recorder=rec, integration=res, summary=summary)
+    if out_dir is not None:
+        write_results(out_dir, outcome.dataset(), summary)
+    return outcome
+
+
+def _f(x) -> float | None:
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def make_summary(sysm: CompiledSystem, rec: Recorder, res: IntegrationResult, t_end: float) -> dict:
+    """The ``summary.json`` content: means over the averaging window."""
+    drive = sysm.drive
+    w0, w1 = drive.window
+    if t_end < drive.solver.t_end_s:  # shortened run (demo, tests): keep the window's length
+        span = w1 - w0
+        w1 = t_end
+        w0 = max(0.0, t_end - span)
+    window = (w0, w1)
+    om = rec.window_mean("omega_rad_s", window)
+    tq = rec.window_mean("drive_torque_Nm", window)
+    pulleys = {}
+    for k, name in enumerate(sysm.pulleys.names):
+        pulleys[name] = {
+            "omega_mean_rad_s": _f(om[k]) if om is not None else None,
+            "torque_mean_Nm": _f(tq[k]) if tq is not None else None,
+        }
+    ax = rec.window_mean("axial_force_N", window)
+    summary = {
+        "drive": drive.name,
+        "status": "ok" if res.success else "failed",
+        "message": res.message,
+        "t_end_s": _f(res.t),
+        "window_s": [w0, w1],
+        "pulleys": pulleys,
+        "belt": {"axial_force_mean_N": _f(np.mean(ax)) if ax is not None else None},
+        "performance": {
+            "wall_time_s": _f(res.wall_time_s),
+            "steps": int(res.steps),
+            "rhs_evaluations": int(sysm.counters["rhs"]),
+        },
+    }
+    if sysm.contact is not None:
+        summary.update(sysm.contact.summary(rec, window))
+    return summary
