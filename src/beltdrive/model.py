@@ -203,8 +203,8 @@ class Belt(_Strict):
     def _check(self) -> "Belt":
         if (self.natural_length_m is None) == (self.initial_tension_N is None):
             raise ValueError("give exactly one of natural_length_m and initial_tension_N")
-        if self.initial_tension_N is not None and self.initial_tension_N <= -self.youngs_modulus_Pa * self.area_m2 * 0.4:
-            raise ValueError("initial_tension_N is too compressive to be meaningful")
+        if self.initial_tension_N is not None and self.initial_tension_N <= -self.youngs_modulus_Pa * self.area_m2 / (3 * math.sqrt(3)):
+            raise ValueError("initial_tension_N is below -EA/(3*sqrt(3)), the least axial force of the Lagrangian-strain belt")
         return self
 
 
