@@ -40,9 +40,10 @@ its rows give the lexicographic tie-break.
 
 The solution read from the tableau is polished: with ``alpha`` the set of
 basic ``x`` variables, ``A[alpha, alpha] x_alpha = -b[alpha]`` is solved
-directly (LU), which removes the round-off accumulated over many pivots.  Of
-the tableau value and the polished value the one with the better
-:func:`check_solution` merit is kept.  ``y`` is always recomputed as
+directly (LU), which removes the round-off accumulated over many pivots.  If
+the polished value fails :func:`check_solution` (e.g. a singular or badly
+conditioned ``A[alpha, alpha]``), the tableau value is checked too and the one
+with the better merit is kept.  ``y`` is always recomputed as
 ``A x + b``; tiny negative entries (``>= -check_tol`` relative) of ``x`` and
 ``y`` are clipped to zero, and the result is checked: a solution that fails
 the check is returned with status ``"check_failed"``.
@@ -120,7 +121,7 @@ class LCPResult:
 
 
 def _max_abs(a: np.ndarray) -> float:
-    return float(np.max(np.abs(a))) if a.size else 0.0
+    return float(np.abs(a).max()) if a.size else 0.0
 
 
 def check_solution(
@@ -202,10 +203,11 @@ def _lexmin_row(
     q = T[:, -1]
     v = q[rows]
     ratios = v / cvals
-    k = int(np.argmin(ratios))
+    k = int(ratios.argmin())
     # Tie test in rhs units: the pivot would leave row i at q_i - c_i * rmin.
-    tol = _TIE_TOL * _max_abs(q)
+    tol = _TIE_TOL * float(np.abs(q).max())
     sel = (v - cvals * ratios[k]) <= tol
+    sel[k] = True
     if np.count_nonzero(sel) == 1:
         return int(rows[k])
     rows = rows[sel]
@@ -216,9 +218,10 @@ def _lexmin_row(
         col = T[:, j]
         v = col[rows]
         ratios = v / cvals
-        k = int(np.argmin(ratios))
-        tol = _TIE_TOL * _max_abs(col)
+        k = int(ratios.argmin())
+        tol = _TIE_TOL * float(np.abs(col).max())
         sel = (v - cvals * ratios[k]) <= tol
+        sel[k] = True
         if np.count_nonzero(sel) == 1:
             return int(rows[k])
         rows = rows[sel]
@@ -311,7 +314,10 @@ def lemke(
     ratio test).  It is guaranteed to find a solution for P-matrices (unique
     solution), and for copositive-plus matrices whenever the problem is
     feasible; otherwise it may end on a secondary ray even if a solution
-    exists.
+    exists.  For P-matrices the path is usually about ``n`` pivots (more when
+    ``A`` is ill-conditioned); on general matrices it can be much longer
+    (a random 59 x 59 Gaussian matrix took 4395 pivots to reach a ray), which
+    is what ``max_iterations`` guards against.
     """
     A = np.asarray(A, dtype=float)
     b = np.asarray(b, dtype=float).reshape(-1)
@@ -372,7 +378,7 @@ def lemke(
     while iterations < max_iterations:
         entering = leaving + n if leaving < n else leaving - n
         col = T[:, entering]
-        rows = np.flatnonzero(col > thr)
+        rows = (col > thr).nonzero()[0]
         if rows.size == 0:
             status = "ray"
             break
@@ -396,8 +402,10 @@ def lemke(
         y = A @ x + b
         return _result(A, b, x, y, status, iterations)
 
-    # Candidate 1: tableau values.  Candidate 2: direct solve on the basis.
-    best = _finish(A, b, x, check_tol)
+    # Polish: solve A[alpha, alpha] x_alpha = -b[alpha] directly on the final
+    # basis (removes round-off accumulated over the pivots).  Fall back to the
+    # tableau values if that fails the check; keep whichever is better.
+    best = None
     if alpha.size:
         try:
             xa = np.linalg.solve(A[np.ix_(alpha, alpha)], -b[alpha])
@@ -406,8 +414,10 @@ def lemke(
         if xa is not None and np.all(np.isfinite(xa)):
             xr = np.zeros(n)
             xr[alpha] = xa
-            cand = _finish(A, b, xr, check_tol)
-            if (cand[2] and not best[2]) or (cand[2] == best[2] and cand[3] < best[3]):
-                best = cand
+            best = _finish(A, b, xr, check_tol)
+    if best is None or not best[2]:
+        cand = _finish(A, b, x, check_tol)
+        if best is None or cand[2] or cand[3] < best[3]:
+            best = cand
     x, y, ok, _ = best
     return _result(A, b, x, y, "solved" if ok else "check_failed", iterations)
