@@ -74,7 +74,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg.blas import dger
 
-__all__ = ["LCPResult", "lemke", "check_solution"]
+__all__ = ["LCPResult", "lemke", "check_solution", "solve_warm", "WarmResult"]
 
 #: Relative tolerance that decides whether two ratios in the minimum-ratio
 #: test tie (see the module docstring).
@@ -421,3 +421,101 @@ def lemke(
             best = cand
     x, y, ok, _ = best
     return _result(A, b, x, y, "solved" if ok else "check_failed", iterations)
+
+
+# --------------------------------------------------------------------------- warm start
+@dataclass(frozen=True)
+class WarmResult:
+    """Result of :func:`solve_warm`: the LCP result, the basis found and how it was found.
+
+    ``basis[i]`` is True where ``x_i`` is basic (``y_i = 0``); ``method`` is
+    "guess" (the guessed basis was right: one factorisation), "pivoting" (block
+    principal pivoting from the guess) or "lemke" (fallback).
+    """
+
+    result: LCPResult
+    basis: np.ndarray
+    method: str
+    factorisations: int
+
+
+def _basis_solution(A: np.ndarray, b: np.ndarray, basis: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    x = np.zeros(b.size)
+    F = np.flatnonzero(basis)
+    if F.size:
+        try:
+            x[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
+        except np.linalg.LinAlgError:
+            return None
+    y = A @ x + b
+    y[F] = 0.0
+    return x, y
+
+
+def solve_warm(
+    A: ArrayLike,
+    b: ArrayLike,
+    guess: ArrayLike,
+    *,
+    max_pivot_rounds: int = 8,
+    check_tol: float = 1e-8,
+) -> WarmResult:
+    """Solve LCP(A, b) starting from a guessed basis, with Lemke's algorithm as the fallback.
+
+    In a time integration the active sets change little between evaluations,
+    so the basis of the previous solution is usually right: then the solution
+    costs one linear solve.  Otherwise a few rounds of block principal
+    pivoting (Judice and Pires: exchange every infeasible index; if the number
+    of infeasible indices does not fall, exchange only the last one) are
+    tried, and finally :func:`lemke` from scratch.  Every solution, however
+    found, passes :func:`check_solution` with ``check_tol``.
+
+    Parameters
+    ----------
+    A, b : the LCP data (``y = A x + b``)
+    guess : boolean (n,), True where ``x_i`` is expected basic (positive)
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float).reshape(-1)
+    n = b.size
+    basis = np.asarray(guess, dtype=bool).copy()
+    if n == 0 or np.all(b >= 0) and not basis.any():
+        res = _result(A, b, np.zeros(n), b.copy(), "trivial", 0) if n else lemke(A, b)
+        return WarmResult(res, np.zeros(n, dtype=bool), "guess", 0)
+    factorisations = 0
+    best_bad = n + 1
+    stalls = 0
+    for rnd in range(max_pivot_rounds + 1):
+        sol = _basis_solution(A, b, basis)
+        factorisations += 1
+        if sol is None:
+            break
+        x, y = sol
+        sx = max(1.0, _max_abs(x))
+        scale = 1.0 + _max_abs(b) + _max_abs(A) * sx
+        bad_x = basis & (x < -check_tol * sx)
+        bad_y = ~basis & (y < -check_tol * scale)
+        bad = bad_x | bad_y
+        if not bad.any():
+            x = np.maximum(x, 0.0)
+            y_exact = A @ x + b
+            y = np.maximum(y_exact, 0.0)
+            ok, _, _, _ = check_solution(A, b, x, y, tol=check_tol)
+            if ok:
+                res = LCPResult(x=x, y=y, status="solved", iterations=rnd,
+                                residual=float(np.max(np.abs(y - y_exact))),
+                                complementarity=float(np.max(np.abs(x * y))))
+                return WarmResult(res, basis, "guess" if rnd == 0 else "pivoting", factorisations)
+            break
+        nbad = int(bad.sum())
+        if nbad < best_bad:
+            best_bad, stalls = nbad, 0
+            basis = basis ^ bad
+        else:
+            stalls += 1
+            if stalls > 2:
+                break
+            i = int(np.flatnonzero(bad)[-1])
+            basis[i] = ~basis[i]
+    res = lemke(A, b, check_tol=check_tol)
+    return WarmResult(res, res.x > 0, "lemke", factorisations)

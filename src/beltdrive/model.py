@@ -213,7 +213,13 @@ class Contact(_Strict):
 
     Velocity tolerances decide set membership, Eq. (28): |gN_dot| below
     ``normal_velocity_tol_m_s`` counts as zero (continuous contact), |gT_dot|
-    below ``tangential_velocity_tol_m_s`` as zero (possibly sticking).
+    below ``tangential_velocity_tol_m_s`` as zero (possibly sticking).  Both
+    default to 1e-3 times the reference belt speed (the largest surface speed
+    of a speed-driven pulley's final value, at least 1 m/s).
+
+    ``lcp_solver``: "warm" starts from the basis of the previous solution
+    (one factorisation when the sets did not change; Lemke's algorithm when
+    that fails), "lemke" runs Lemke's algorithm from scratch every time.
     """
 
     enabled: bool = True
@@ -223,6 +229,7 @@ class Contact(_Strict):
     wrap_edge_points: list[Annotated[float, Field(ge=0, le=1)]] = [0.0, 0.5, 1.0]
     normal_velocity_tol_m_s: PosFloat | None = None
     tangential_velocity_tol_m_s: PosFloat | None = None
+    lcp_solver: Literal["warm", "lemke"] = "warm"
 
 
 class Solver(_Strict):

@@ -1,0 +1,498 @@
+"""Belt-pulley contact, Section 3 of the paper: kinematics, contact sets, LCP with Coulomb friction.
+
+Possible contact points sit at fixed material positions of the belt elements:
+``contact.points`` (default x = L/4, 3L/4) on every element, plus
+``contact.wrap_edge_points`` (default x = 0, L/2, L) on elements entering or
+leaving a pulley (an element whose candidate points are partly closed and
+partly open).  A material point is stored once: x = L of element j is x = 0 of
+element j+1.
+
+Kinematics (Eqs. 15-24), for belt point r (= S(x) e) and pulley k with
+geometric centre c = P + A(theta) u_e, radius R:
+
+* outward normal ``m = (r - c)/|r - c|``, tangent ``t = rot90(m)`` (the
+  running direction on a counterclockwise wrap);
+* gap ``g_N = |r - c| - R`` (negative: penetration);
+* ``gN_dot = m . (r_dot - c_dot)``, ``gT_dot = t . (r_dot - v_pulley)``: the
+  belt's velocity relative to the pulley's material point at C2 = c + R m;
+* ``g_ddot = W^T q_ddot + w``: belt part ``S^T m`` (``S^T t``), pulley part
+  ``-(c - P) x m`` (``-(C2 - P) x t``); w from the quadratic velocity terms.
+
+Here the signs are chosen so that a positive lambda_N pushes the belt away
+from the pulley and a positive lambda_T pushes the belt forward along t; the
+paper's W_N carries the opposite sign (its normal points into the pulley) — the
+equations are the same.
+
+Sets (Eq. 28): closed I_S* (g_N <= 0); impact I_S (|gN_dot| > tol_N): penalty
+force ``max(0, -K_p g_N - C_p gN_dot)`` (Eq. 29, never adhesive); continuous
+I_N (|gN_dot| <= tol_N): LCP; possibly sticking I_H (|gT_dot| <= tol_T): LCP
+tangential; sliding contacts carry ``-mu sign(gT_dot) lambda_N``.
+
+LCP (Eqs. 35-39) in these signs::
+
+    x = [lambda_N, lambda_H01, kappa_2],   y = [gN_ddot, kappa_1, lambda_H02]
+    lambda_H01 = mu0 lambda_N + lambda_H,  lambda_H02 = mu0 lambda_N - lambda_H
+    gT_ddot = kappa_1 - kappa_2
+
+and the sticking forces follow from Eq. (40): ``lambda_H = lambda_H01 - mu0 lambda_N``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+
+from .element import expand, shape, shape_dx
+from .integrate import SimulationError
+from .lcp import lemke, solve_warm
+
+__all__ = ["ContactModel", "ContactFailure", "SET_OPEN", "SET_IMPACT", "SET_SLIDING", "SET_STICKING"]
+
+SET_OPEN, SET_IMPACT, SET_SLIDING, SET_STICKING = 0, 1, 2, 3
+
+
+class ContactFailure(SimulationError):
+    """The contact problem could not be solved (the run stops; results so far are kept)."""
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _rot90(a: np.ndarray) -> np.ndarray:
+    return np.stack([-a[..., 1], a[..., 0]], axis=-1)
+
+
+@dataclass
+class ContactState:
+    """Kinematics of the closed, active contact points at one evaluation (arrays over those points)."""
+
+    idx: np.ndarray  # material point indices
+    pulley: np.ndarray
+    gN: np.ndarray
+    gN_dot: np.ndarray
+    gT_dot: np.ndarray
+    m: np.ndarray  # (n, 2) outward normal
+    t: np.ndarray  # (n, 2) tangent
+    armN: np.ndarray  # pulley entries of W_N
+    armT: np.ndarray  # pulley entries of W_T
+    wN: np.ndarray
+    wT: np.ndarray
+
+
+@dataclass
+class ContactModel:
+    """Contact between the belt and every pulley of a :class:`~beltdrive.system.CompiledSystem`.
+
+    Parameters
+    ----------
+    system : the compiled system (mesh, pulleys)
+    method : "compliance" (constant point-to-point compliance blocks, computed
+        once) or "dense" (reference: W matrices and a mass solve per evaluation).
+    """
+
+    system: object
+    method: str = "compliance"
+    counters: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        sysm = self.system
+        cfg = sysm.drive.contact
+        mesh = sysm.mesh
+        n = mesh.n_elements
+        self.K = cfg.penalty_stiffness_N_m
+        self.C = cfg.penalty_damping_N_s_m
+        always = sorted({x % 1.0 for x in cfg.points})
+        edge = sorted({x % 1.0 for x in cfg.wrap_edge_points} - set(always))
+        xis = sorted(set(always) | set(edge))
+        elem, xi, is_always = [], [], []
+        for j in range(n):
+            for x in xis:
+                elem.append(j)
+                xi.append(x)
+                is_always.append(x in always)
+        self.elem = np.array(elem)
+        self.xi = np.array(xi)
+        self.always = np.array(is_always)
+        self.n_points = len(self.elem)
+        k = len(xis)
+        # Candidate points of each element: its own, plus x = L (= x = 0 of the next element) if listed.
+        has_end = 0.0 in xis
+        own = np.arange(n * k).reshape(n, k)
+        self.elem_points = np.concatenate([own, ((own[:, :1] + k) % (n * k))], axis=1) if has_end else own
+        L = mesh.element.L
+        self.X = (self.elem + self.xi) * L  # material coordinate [m]
+        self.S4 = shape(self.xi, L)  # (P, 4)
+        self.dS4 = shape_dx(self.xi, L)
+        # Phi: (P, 2, nq) maps reduced accelerations to point accelerations.
+        Sfull = expand(self.S4)  # (P, 2, 8)
+        Tb = mesh.T.reshape(n, 8, -1)
+        self.Phi = np.einsum("pij,pjq->piq", Sfull, Tb[self.elem])
+        if self.method == "compliance":
+            Pf = self.Phi.reshape(2 * self.n_points, -1)
+            MinvPt = mesh.solve_mass(Pf.T)
+            self.Cmat = (Pf @ MinvPt).reshape(self.n_points, 2, self.n_points, 2)
+        pul = sysm.pulleys
+        self.free = pul.kind != 2
+        v_ref = self._reference_speed()
+        self.tol_N = cfg.normal_velocity_tol_m_s or 1e-3 * v_ref
+        self.tol_T = cfg.tangential_velocity_tol_m_s or 1e-3 * v_ref
+        self.solver = cfg.lcp_solver
+        # Relative acceptance tolerance of LCP solutions: round-off of the pivoting grows with the
+        # condition number of A (up to ~1e8 for neighbouring points on a stiff belt), so relative
+        # errors of ~1e-8 are round-off, not failures; 1e-7 accepts them and rejects anything larger.
+        self.check_tol = 1e-7
+        # Basis of the previous LCP solution, per material point (warm start).
+        self._memN = np.ones(self.n_points, dtype=bool)
+        self._memH = np.ones(self.n_points, dtype=bool)
+        self._memK = np.zeros(self.n_points, dtype=bool)
+        self.reset_counters()
+        self.record_layout = {
+            "coords": {"cp": ("cp", np.arange(self.n_points)),
+                       "span": ("span", np.arange(len(sysm.route)))},
+            "vars": {
+                "contact_pulley": (("time", "cp"), "1", "pulley index of the contact point (-1: none)"),
+                "contact_wrap_angle_rad": (("time", "cp"), "rad", "angle on the pulley from the belt's arrival point"),
+                "contact_set": (("time", "cp"), "1", "0 open, 1 impact (I_S), 2 continuous sliding, 3 continuous sticking"),
+                "lambda_N_N": (("time", "cp"), "N", "normal contact force"),
+                "lambda_T_N": (("time", "cp"), "N", "tangential contact force on the belt (along running direction)"),
+                "f_N_N_m": (("time", "cp"), "N m-1", "normal force per unit length"),
+                "f_T_N_m": (("time", "cp"), "N m-1", "friction force per unit length"),
+                "gT_dot_m_s": (("time", "cp"), "m s-1", "belt velocity relative to the pulley surface"),
+                "gN_m": (("time", "cp"), "m", "normal gap (negative: penetration)"),
+                "span_tension_N": (("time", "span"), "N", "axial force at the middle of each free span"),
+            },
+        }
+
+    # ------------------------------------------------------------ set-up helpers
+    def _reference_speed(self) -> float:
+        from .profiles import final_value
+
+        pul = self.system.pulleys
+        v = [abs(final_value(p)) * r for p, r, k in zip(pul.profiles, pul.radius, pul.kind) if k == 2]
+        v.append(abs(self.system.drive.belt.initial_speed_m_s))
+        return max(max(v), 1.0)
+
+    def reset_counters(self) -> None:
+        self.counters = {"lcp_solves": 0, "lcp_failures": 0, "lcp_retries": 0, "lemke_calls": 0, "max_lcp_size": 0, "max_lcp_residual": 0.0,
+                         "max_penetration_m": 0.0}
+
+    # ------------------------------------------------------------ kinematics
+    def point_states(self, E: np.ndarray, Ed: np.ndarray):
+        """Positions and velocities of all possible contact points, (P, 2) each."""
+        Ep = E[self.elem].reshape(-1, 4, 2)
+        Edp = Ed[self.elem].reshape(-1, 4, 2)
+        r = np.einsum("pa,pak->pk", self.S4, Ep)
+        v = np.einsum("pa,pak->pk", self.S4, Edp)
+        return r, v
+
+    def kinematics(self, E: np.ndarray, Ed: np.ndarray, theta: np.ndarray, omega: np.ndarray):
+        """Gaps to the nearest pulley of all points, the active closed points and their kinematics."""
+        pul = self.system.pulleys
+        r, v = self.point_states(E, Ed)
+        cs = np.array([pul.centre(k, theta[k]) for k in range(pul.n)])  # (np, 2)
+        d_all = r[:, None, :] - cs[None, :, :]
+        g_all = np.linalg.norm(d_all, axis=2) - pul.radius[None, :]
+        k_near = np.argmin(g_all, axis=1)
+        g = g_all[np.arange(len(r)), k_near]
+        closed = g <= 0.0
+        # Elements entering or leaving a pulley: one node on the pulley, the other off it.  A node
+        # counts as on when its gap is below delta = 0.01 L^2/(2R), 1 % of the gap of a node one
+        # element away from the tangent point: far above the micrometre gaps of a wrapped belt
+        # (interpolation, penetration), so interior elements never count as edges.
+        nodes = E[:, :2]
+        dn = np.linalg.norm(nodes[:, None, :] - cs[None, :, :], axis=2) - pul.radius[None, :]
+        kn = np.argmin(dn, axis=1)
+        L = self.system.mesh.element.L
+        on = dn[np.arange(len(kn)), kn] <= 0.01 * L * L / (2.0 * pul.radius[kn])
+        edge_el = on != np.roll(on, -1)
+        active = self.always | edge_el[self.elem]
+        # x = 0 points also belong to the previous element (its x = L).
+        first = self.xi == 0.0
+        active |= first & np.roll(edge_el, 1)[self.elem]
+        idx = np.flatnonzero(active & closed)
+        st = self.pair_kinematics(r, v, idx, k_near[idx], g[idx], theta, omega)
+        return st, g, k_near, active
+
+    def pair_kinematics(self, r, v, idx, k, g, theta, omega) -> ContactState:
+        """Kinematics of belt points ``idx`` (positions r, velocities v of all points) against pulleys k."""
+        pul = self.system.pulleys
+        c = np.array([pul.centre(kk, theta[kk]) for kk in k]).reshape(-1, 2)
+        P = pul.P[k]
+        om = omega[k]
+        d = r[idx] - c
+        rho = np.linalg.norm(d, axis=1)
+        m = d / rho[:, None]
+        t = _rot90(m)
+        cP = c - P
+        c_dot = om[:, None] * _rot90(cP)
+        C2P = cP + pul.radius[k][:, None] * m
+        v2 = om[:, None] * _rot90(C2P)
+        dd = v[idx] - c_dot
+        gN_dot = np.einsum("pk,pk->p", m, dd)
+        tdd = np.einsum("pk,pk->p", t, dd)
+        rel = v[idx] - v2
+        gT_dot = np.einsum("pk,pk->p", t, rel)
+        m_dot = t * (tdd / rho)[:, None]
+        t_dot = -m * (tdd / rho)[:, None]
+        # w_N, w_T of Eqs. (20)-(21) in these signs.
+        wN = om**2 * np.einsum("pk,pk->p", m, cP) + tdd**2 / rho
+        wT = (np.einsum("pk,pk->p", t_dot, rel)
+              - om * _cross(c_dot + pul.radius[k][:, None] * m_dot, t))
+        return ContactState(idx=idx, pulley=k, gN=g, gN_dot=gN_dot, gT_dot=gT_dot, m=m, t=t,
+                            armN=-_cross(cP, m), armT=-_cross(C2P, t), wN=wN, wT=wT)
+
+    # ------------------------------------------------------------ compliance W_a^T H W_b
+    def compliance(self, pa, da, ka, arma, pb, db, kb, armb) -> np.ndarray:
+        """W_a^T T H_F W_b for columns (point, direction, pulley, pulley arm)."""
+        if self.method == "compliance":
+            sub = self.Cmat[pa][:, :, pb]
+            out = np.einsum("ak,akbl,bl->ab", da, sub, db)
+        else:
+            mesh = self.system.mesh
+            Wa = np.einsum("aiq,ai->qa", self.Phi[pa], da)
+            Wb = np.einsum("biq,bi->qb", self.Phi[pb], db)
+            out = Wa.T @ mesh.solve_mass(Wb) if len(pb) else np.zeros((len(pa), 0))
+        pul = self.system.pulleys
+        same = (ka[:, None] == kb[None, :]) & self.free[ka][:, None]
+        out = out + np.where(same, arma[:, None] * armb[None, :] / pul.J_P[ka][:, None], 0.0)
+        return out
+
+    def free_accel(self, p, d, k, arm, h_belt, h_pul) -> np.ndarray:
+        """W^T T h: relative acceleration of the columns under the free accelerations h."""
+        a = np.einsum("piq,q->pi", self.Phi[p], h_belt)
+        return np.einsum("pi,pi->p", a, d) + arm * h_pul[k]
+
+    # ------------------------------------------------------------ forces
+    def forces(self, t, E, Ed, theta, omega, h_belt, h_pul, info=None):
+        """Contact forces of Eqs. (29)-(40); returns (reduced belt acceleration, belt torque on pulleys)."""
+        sysm = self.system
+        pul = sysm.pulleys
+        st, g_all, k_all, active = self.kinematics(E, Ed, theta, omega)
+        n = len(st.idx)
+        lamN = np.zeros(n)
+        lamT = np.zeros(n)
+        sets = np.zeros(n, dtype=int)
+        if n:
+            self.counters["max_penetration_m"] = max(self.counters["max_penetration_m"], float(-st.gN.min()))
+            mu = pul.mu[st.pulley]
+            mu0 = pul.mu0[st.pulley]
+            impact = np.abs(st.gN_dot) > self.tol_N
+            lamS = np.maximum(0.0, -self.K * st.gN - self.C * st.gN_dot) * impact
+            # Possibly sticking (I_H): zero relative tangential velocity and a friction capacity
+            # (an impact contact whose penalty force is zero carries no friction).
+            stick = (np.abs(st.gT_dot) <= self.tol_T) & (~impact | (lamS > 0.0))
+            sgn = np.sign(st.gT_dot)
+            # Penalty forces lamS above: Eq. (29), never adhesive.
+            iS = np.flatnonzero(impact)
+            iN = np.flatnonzero(~impact)
+            iH = np.flatnonzero(stick)
+            lamN[iS] = lamS[iS]
+            # Known forces of the impact contacts: normal + sliding friction (those in I_H are in the LCP).
+            slideS = iS[~stick[iS]]
+            lamT[slideS] = -mu[slideS] * sgn[slideS] * lamS[slideS]
+            sets[iS] = SET_IMPACT
+            if len(iN):
+                x = self._solve_lcp(st, iS, iN, iH, lamS, mu, mu0, sgn, stick, h_belt, h_pul)
+                nN, nH = len(iN), len(iH)
+                lamN[iN] = x[:nN]
+                lamH01 = x[nN:nN + nH]
+                base = np.where(impact[iH], lamS[iH], 0.0)
+                posN = np.full(n, -1)
+                posN[iN] = np.arange(nN)
+                inN = ~impact[iH]
+                base[inN] = x[posN[iH[inN]]]
+                lamT[iH] = lamH01 - mu0[iH] * base  # Eq. (40)
+                slideN = iN[~stick[iN]]
+                lamT[slideN] = -mu[slideN] * sgn[slideN] * lamN[slideN]
+                sets[iN] = SET_SLIDING
+                sets[iN[stick[iN]]] = SET_STICKING
+            elif len(iH):
+                # Only impact contacts, some possibly sticking: LCP in the tangential direction only.
+                x = self._solve_lcp(st, iS, iN, iH, lamS, mu, mu0, sgn, stick, h_belt, h_pul)
+                lamT[iH] = x[:len(iH)] - mu0[iH] * lamS[iH]
+        F = st.m * lamN[:, None] + st.t * lamT[:, None]  # force on the belt at each point
+        gen = np.einsum("piq,pi->q", self.Phi[st.idx], F) if n else np.zeros(sysm.nq)
+        dq = sysm.mesh.solve_mass(gen)
+        torque = np.zeros(pul.n)
+        np.add.at(torque, st.pulley, st.armN * lamN + st.armT * lamT)
+        if info is not None:
+            info["record"] = self._record(E, Ed, theta, st, g_all, k_all, active, lamN, lamT, sets)
+        return dq, torque
+
+    def _solve_lcp(self, st, iS, iN, iH, lamS, mu, mu0, sgn, stick, h_belt, h_pul) -> np.ndarray:
+        """Build and solve the LCP of Eqs. (36)-(39); returns x = [lambda_N, lambda_H01, kappa_2]."""
+        idx, k = st.idx, st.pulley
+        nN, nH = len(iN), len(iH)
+        # Columns of lambda_N: W_N + sliding friction (W_GN mu_GN) - mu0 W_T for possibly sticking (W_H mu_0HN).
+        coef = np.where(stick[iN], -mu0[iN], -mu[iN] * sgn[iN])
+        dB = st.m[iN] + coef[:, None] * st.t[iN]
+        aB = st.armN[iN] + coef * st.armT[iN]
+        # Known impact forces: normal, sliding friction or -mu0 W_T for those in I_H.
+        coefS = np.where(stick[iS], -mu0[iS], -mu[iS] * sgn[iS])
+        dS = (st.m[iS] + coefS[:, None] * st.t[iS]) * lamS[iS][:, None]
+        aS = (st.armN[iS] + coefS * st.armT[iS]) * lamS[iS]
+        cols_N = (idx[iN], st.m[iN], k[iN], st.armN[iN])
+        cols_H = (idx[iH], st.t[iH], k[iH], st.armT[iH])
+        cols_B = (idx[iN], dB, k[iN], aB)
+        cols_S = (idx[iS], dS, k[iS], aS)
+        one_S = np.ones(len(iS))
+        bN = self.free_accel(*cols_N, h_belt, h_pul) + st.wN[iN]
+        bH = self.free_accel(*cols_H, h_belt, h_pul) + st.wT[iH]
+        if len(iS):
+            bN = bN + self.compliance(*cols_N, *cols_S) @ one_S
+            bH = bH + self.compliance(*cols_H, *cols_S) @ one_S
+        A = np.zeros((nN + 2 * nH, nN + 2 * nH))
+        A[:nN, :nN] = self.compliance(*cols_N, *cols_B)
+        A[:nN, nN:nN + nH] = self.compliance(*cols_N, *cols_H)
+        A[nN:nN + nH, :nN] = self.compliance(*cols_H, *cols_B)
+        A[nN:nN + nH, nN:nN + nH] = self.compliance(*cols_H, *cols_H)
+        A[nN:nN + nH, nN + nH:] = np.eye(nH)
+        # lambda_H02 = 2 mu0 lambda_N - lambda_H01 (+ 2 mu0 lambda_S for impact contacts in I_H)
+        posN = np.full(len(idx), -1)
+        posN[iN] = np.arange(nN)
+        inN = posN[iH] >= 0
+        rows = np.flatnonzero(inN)
+        A[nN + nH + rows, posN[iH[rows]]] = 2.0 * mu0[iH[rows]]
+        A[nN + nH:, nN:nN + nH] = -np.eye(nH)
+        b3 = np.where(inN, 0.0, 2.0 * mu0[iH] * lamS[iH])
+        b = np.concatenate([bN, bH, b3])
+        size = len(b)
+        self.counters["lcp_solves"] += 1
+        self.counters["max_lcp_size"] = max(self.counters["max_lcp_size"], size)
+        # Symmetric diagonal scaling of the normal and tangential blocks (rows and columns by
+        # 1/sqrt(diag)): the complementarity pairs are unchanged, the pivoting is better conditioned.
+        dsc = np.ones(size)
+        dg = np.diag(A)[:nN + nH]
+        dsc[:nN + nH] = 1.0 / np.sqrt(np.maximum(dg, 1e-300))
+        As = dsc[:, None] * A * dsc[None, :]
+        bs = dsc * b
+        if self.solver == "warm":
+            guess = np.concatenate([self._memN[idx[iN]], self._memH[idx[iH]], self._memK[idx[iH]]])
+            w = solve_warm(As, bs, guess, check_tol=self.check_tol)
+            res = w.result
+            self.counters["lemke_calls"] += w.method == "lemke"
+        else:
+            res = lemke(As, bs, check_tol=self.check_tol)
+            self.counters["lemke_calls"] += 1
+        if not res.ok:
+            # Retry with another covering vector (it changes the pivot path, not the solution set).
+            self.counters["lcp_retries"] += 1
+            res = lemke(As, bs, covering=1.0 + np.abs(bs) / max(1.0, np.abs(bs).max()), check_tol=self.check_tol)
+        if not res.ok:
+            self.counters["lcp_failures"] += 1
+            raise ContactFailure(f"LCP of size {size} not solved by Lemke's algorithm ({res.status}, "
+                                 f"residual {res.residual:.3g})")
+        basic = res.x > 0
+        self._memN[idx[iN]] = basic[:nN]
+        self._memH[idx[iH]] = basic[nN:nN + nH]
+        self._memK[idx[iH]] = basic[nN + nH:]
+        x = dsc * res.x
+        resid = float(np.max(np.abs(A @ x + b - res.y / dsc))) if size else 0.0
+        self.counters["max_lcp_residual"] = max(self.counters["max_lcp_residual"], resid)
+        return x
+
+    # ------------------------------------------------------------ output
+    def _record(self, E, Ed, theta, st, g_all, k_all, active, lamN, lamT, sets) -> dict:
+        sysm = self.system
+        P = self.n_points
+        pulley = np.full(P, -1)
+        pulley[st.idx] = st.pulley
+        cset = np.zeros(P, dtype=int)
+        cset[st.idx] = sets
+        lN = np.zeros(P)
+        lT = np.zeros(P)
+        lN[st.idx] = lamN
+        lT[st.idx] = lamT
+        gT = np.full(P, np.nan)
+        gT[st.idx] = st.gT_dot
+        # Length of belt each active point stands for: half the material distance to its active
+        # neighbours, times the local stretch.
+        L_tot = sysm.mesh.natural_length
+        act = np.flatnonzero(active)
+        Xa = self.X[act]
+        order = np.argsort(Xa)
+        Xs = Xa[order]
+        trib = np.empty_like(Xs)
+        if len(Xs) > 1:
+            nxt = np.roll(Xs, -1) - Xs
+            nxt[-1] += L_tot
+            trib[:] = 0.5 * (nxt + np.roll(nxt, 1))
+        else:
+            trib[:] = L_tot
+        length = np.full(P, np.nan)
+        length[act[order]] = trib
+        ds = np.einsum("pa,pak->pk", self.dS4, E[self.elem].reshape(-1, 4, 2))
+        length = length * np.linalg.norm(ds, axis=1)  # deformed length: times the local stretch
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fN = np.where(pulley >= 0, lN / length, 0.0)
+            fT = np.where(pulley >= 0, lT / length, 0.0)
+        ang = np.full(P, np.nan)
+        ang[st.idx] = self._wrap_angle(st)
+        return {
+            "contact_pulley": pulley,
+            "contact_wrap_angle_rad": ang,
+            "contact_set": cset,
+            "lambda_N_N": lN,
+            "lambda_T_N": lT,
+            "f_N_N_m": fN,
+            "f_T_N_m": fT,
+            "gT_dot_m_s": gT,
+            "gN_m": g_all,
+            "span_tension_N": self.span_tensions(E, Ed, theta),
+        }
+
+    def _wrap_angle(self, st) -> np.ndarray:
+        """Angle of each contact point on its pulley, measured from the belt's arrival point
+        of the initial wrap, in the running direction (counterclockwise)."""
+        path = self.system.path
+        route = self.system.route
+        start = {route[a.pulley]: a.angle_start for a in path.arcs if a.pulley >= 0}
+        phi = np.arctan2(st.m[:, 1], st.m[:, 0])
+        theta_start = np.array([start.get(int(k), 0.0) for k in st.pulley])
+        return (phi - theta_start) % (2 * np.pi)
+
+    def span_tensions(self, E, Ed, theta) -> np.ndarray:
+        """Axial force at the belt point nearest the middle of each free span [N]."""
+        sysm = self.system
+        path = sysm.path
+        pul = sysm.pulleys
+        nodes_r = np.einsum("pa,pak->pk", self.S4, E[self.elem].reshape(-1, 4, 2))
+        out = np.zeros(len(path.spans))
+        for s_i, span in enumerate(path.spans):
+            a = pul.centre(sysm.route[span.from_pulley], theta[sysm.route[span.from_pulley]])
+            b = pul.centre(sysm.route[span.to_pulley], theta[sysm.route[span.to_pulley]])
+            # middle of the current free span: midpoint of the two tangent points, approximated by
+            # the point on the belt nearest the midpoint of the span's initial tangent line,
+            # shifted with the centres (eccentric pulleys move it slightly).
+            mid = 0.5 * (span.start + span.end) + 0.5 * ((a - pul.centre(sysm.route[span.from_pulley], pul.theta0[sysm.route[span.from_pulley]]))
+                                                       + (b - pul.centre(sysm.route[span.to_pulley], pul.theta0[sysm.route[span.to_pulley]])))
+            p = int(np.argmin(np.sum((nodes_r - mid) ** 2, axis=1)))
+            out[s_i] = sysm.mesh.element.axial_force(E[self.elem[p]:self.elem[p] + 1], Ed[self.elem[p]:self.elem[p] + 1],
+                                                     np.array([self.xi[p]]))[0, 0]
+        return out
+
+    def summary(self, rec, window) -> dict:
+        """Keys added to summary.json: spans, contact counters, speed loss of two-pulley drives."""
+        sysm = self.system
+        names = sysm.pulleys.names
+        span_mean = rec.window_mean("span_tension_N", window)
+        spans = []
+        for i, span in enumerate(sysm.path.spans):
+            spans.append({"from": names[sysm.route[span.from_pulley]], "to": names[sysm.route[span.to_pulley]],
+                          "tension_mean_N": float(span_mean[i]) if span_mean is not None else None})
+        out = {"spans": spans, "contact": {k: (float(v) if isinstance(v, float) else int(v))
+                                           for k, v in self.counters.items()}}
+        pul = sysm.pulleys
+        if pul.n == 2:
+            drv = [k for k in range(2) if pul.kind[k] == 2]
+            if len(drv) == 1:
+                a = drv[0]
+                b = 1 - a
+                om = rec.window_mean("omega_rad_s", window)
+                if om is not None:
+                    out["speed_loss_rad_s"] = float(om[a] * pul.radius[a] / pul.radius[b] - om[b])
+        return out
+
