@@ -155,7 +155,7 @@ class ContactModel:
             "vars": {
                 "contact_pulley": (("time", "cp"), "1", "pulley index of the contact point (-1: none)"),
                 "contact_wrap_angle_rad": (("time", "cp"), "rad", "angle on the pulley from the belt's arrival point"),
-                "contact_set": (("time", "cp"), "1", "0 open, 1 impact (I_S), 2 continuous sliding, 3 continuous sticking"),
+                "contact_set": (("time", "cp"), "1", "0 open, 1 impact (I_S), 2 continuous sliding (incl. saturated I_H), 3 continuous sticking"),
                 "lambda_N_N": (("time", "cp"), "N", "normal contact force"),
                 "lambda_T_N": (("time", "cp"), "N", "tangential contact force on the belt (along running direction)"),
                 "f_N_N_m": (("time", "cp"), "N m-1", "normal force per unit length"),
@@ -308,7 +308,11 @@ class ContactModel:
                 slideN = iN[~stick[iN]]
                 lamT[slideN] = -mu[slideN] * sgn[slideN] * lamN[slideN]
                 sets[iN] = SET_SLIDING
-                sets[iN[stick[iN]]] = SET_STICKING
+                # Sticking: in I_H and strictly inside the friction cone (a saturated member of I_H
+                # is starting to slide).
+                hN = iN[stick[iN]]
+                inside = np.abs(lamT[hN]) < mu0[hN] * lamN[hN] * (1.0 - 1e-9)
+                sets[hN[inside]] = SET_STICKING
             elif len(iH):
                 # Only impact contacts, some possibly sticking: LCP in the tangential direction only.
                 x = self._solve_lcp(st, iS, iN, iH, lamS, mu, mu0, sgn, stick, h_belt, h_pul)

@@ -34,7 +34,7 @@ def evaluate(profile, t: float) -> tuple[float, float]:
     if isinstance(profile, Table):
         ts = profile.time_s
         vs = profile.value
-        if t <= ts[0]:
+        if t < ts[0]:
             return vs[0], 0.0
         if t >= ts[-1]:
             return vs[-1], 0.0

@@ -1,0 +1,119 @@
+"""Coulomb friction through the full contact code (sets, LCP, Lemke, penalty), on a minimal system.
+
+A closed belt ring is stretched around a single speed-driven pulley (natural length shorter than
+the circumference, tension T).  The ring is a rigid rotor held by friction: its total normal force
+is N = 2 pi (T - m' v^2) (m' mass per deformed length, v belt speed), so it follows the pulley
+while the required tangential force m_b R alpha_p stays below mu0 N and slides with the
+kinetic friction mu N (angular acceleration mu N / (m_b R)) above it.  The pulley's speed is a
+table: acceleration 0.5 alpha_crit, then 3 alpha_crit, then constant speed; the belt must stick,
+slip, then catch up and stick again at the predicted time.
+"""
+
+import numpy as np
+from beltdrive.contact import SET_SLIDING, SET_STICKING, ContactModel
+from beltdrive.integrate import rk4
+from beltdrive.model import Table, parse_drive
+from beltdrive.results import Recorder
+from beltdrive.system import KIND_SPEED, PulleySet, compile_drive
+
+R = 0.08
+T_TARGET = 20.0
+MU = 0.1
+
+
+def _ring_on_pulley(omega_profile, mu=MU, mu0=MU, n_el=24):
+    EA = 1e8 * 1e-4
+    # natural length giving tension T on the circumference 2 pi R: T = EA lam (lam^2 - 1)/2
+    from beltdrive.geometry import stretch_from_tension
+
+    lam = stretch_from_tension(EA, T_TARGET)
+    L0 = 2 * np.pi * R / lam
+    drive = parse_drive({
+        "belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1e8, "damping_Pa_s": 5000.0, "area_m2": 1e-4,
+                 "inertia_m4": 2.08e-10, "elements": n_el, "natural_length_m": L0,
+                 "ring": {"center_m": [0.0, 0.0], "radius_m": R}},
+        "contact": {"tangential_velocity_tol_m_s": 1e-3, "normal_velocity_tol_m_s": 1e-3},
+        "solver": {"step_s": 1e-5, "t_end_s": 0.01},
+    })
+    sysm = compile_drive(drive, contact=False)
+    sysm.pulleys = PulleySet(
+        names=["p"], P=np.zeros((1, 2)), radius=np.array([R]), ecc=np.zeros((1, 2)), mass=np.array([1.0]),
+        J_P=np.array([0.02]), kind=np.array([KIND_SPEED]), profiles=[omega_profile], theta0=np.zeros(1),
+        mu=np.array([mu]), mu0=np.array([mu0]))
+    sysm.route = [0]
+    nq = sysm.nq
+    sysm.y0 = np.concatenate([sysm.y0[:2 * nq], [0.0], [0.0]])
+    sysm.contact = ContactModel(sysm)
+    return sysm, L0, lam
+
+
+def _belt_omega(sysm, y):
+    nodes = sysm.mesh.nodes(y[:sysm.nq])
+    vel = sysm.mesh.nodes(y[sysm.nq:2 * sysm.nq])
+    # angular velocity of the ring: mean of (r x v)/|r|^2 over nodes
+    r = nodes[:, :2]
+    v = vel[:, :2]
+    return float(np.mean((r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0]) / np.sum(r**2, axis=1)))
+
+
+def test_ring_sticks_slips_and_sticks_again():
+    mu, mu0 = 0.10, 0.12
+    rhoA = 1036.0 * 1e-4
+    from beltdrive.geometry import stretch_from_tension
+
+    lam = stretch_from_tension(1e4, T_TARGET)
+    m_b = rhoA * 2 * np.pi * R / lam  # belt mass [kg]
+    # Approximate capacity to size the profile (the test itself uses the computed normal forces).
+    alpha_crit = mu0 * 2 * np.pi * T_TARGET / (m_b * R)
+    t1, t2, t_end = 0.002, 0.004, 0.010
+    w1 = 0.5 * alpha_crit * t1
+    w2 = w1 + 3.0 * alpha_crit * (t2 - t1)
+    prof = Table(type="table", time_s=[0.0, t1, t2, 1.0], value=[0.0, w1, w2, w2])
+    sysm, _, _ = _ring_on_pulley(prof, mu=mu, mu0=mu0)
+    rec = Recorder(sysm, record_nodes=False)
+    ts, om_b, stick_frac, slide_frac, sumN, sumT = [], [], [], [], [], []
+
+    def sample(t, y):
+        rec(t, y)
+        on = rec.data["contact_pulley"][-1] >= 0
+        s = rec.data["contact_set"][-1][on]
+        ts.append(t)
+        om_b.append(_belt_omega(sysm, y))
+        stick_frac.append(np.mean(s == SET_STICKING))
+        slide_frac.append(np.mean(s == SET_SLIDING))
+        sumN.append(rec.data["lambda_N_N"][-1].sum())
+        sumT.append(rec.data["lambda_T_N"][-1].sum())
+
+    res = rk4(sysm.rhs, sysm.y0, t_end, 5e-6, 10, sample)
+    assert res.success, res.message
+    assert sysm.contact.counters["lcp_failures"] == 0
+    ts, om_b, stick_frac, slide_frac, sumN, sumT = map(np.array, (ts, om_b, stick_frac, slide_frac, sumN, sumT))
+    a1 = w1 / t1
+    # Phase 1 (0.2 ms after the start-up transient to just before t1): every point sticks, and the
+    # friction is exactly what the rigid ring needs, m_b R alpha_p (1 %: the ring also stretches
+    # slightly), strictly inside the cone mu0 N.
+    ph1 = (ts > 2e-4) & (ts < t1 - 1e-5)
+    assert np.all(stick_frac[ph1] == 1.0)
+    np.testing.assert_allclose(sumT[ph1], m_b * R * a1, rtol=1e-2)
+    assert np.all(np.abs(sumT[ph1]) < mu0 * sumN[ph1])
+    np.testing.assert_allclose(om_b[ph1], a1 * ts[ph1], rtol=1e-2)
+    # Stick -> slip at t1, when the required force 3 m_b R alpha_crit exceeds mu0 N: the first
+    # sample after t1 slides everywhere, with the kinetic friction mu N (round-off level).
+    after1 = np.flatnonzero(ts > t1 + 1e-9)[0]
+    assert slide_frac[after1 + 1] == 1.0
+    # Slip phase: friction = mu N and the ring accelerates at mu N /(m_b R) (1 %: nodal mean
+    # speed vs rigid rotation of the 12-element ring).
+    slip = (ts > t1 + 1e-4) & (om_b < w2 - 0.05 * w2)
+    assert np.all(slide_frac[slip] == 1.0)
+    np.testing.assert_allclose(sumT[slip], mu * sumN[slip], rtol=1e-6)
+    # Expected slip -> stick time: integrate mu N(t)/(m_b R) with the recorded normal forces.
+    acc = mu * sumN / (m_b * R)
+    t_s = ts[after1:]
+    w_pred = om_b[after1] + np.concatenate([[0.0], np.cumsum(0.5 * (acc[after1:][1:] + acc[after1:][:-1]) * np.diff(t_s))])
+    t_stick_pred = np.interp(w2, w_pred, t_s)
+    stuck = np.flatnonzero((ts > t2) & (stick_frac == 1.0))
+    assert stuck.size
+    assert abs(ts[stuck[0]] - t_stick_pred) < 1e-4, (ts[stuck[0]], t_stick_pred)
+    # Afterwards the ring turns with the pulley.
+    np.testing.assert_allclose(om_b[ts > t_stick_pred + 3e-4], w2, rtol=1e-3)
+    assert np.all(np.abs(sumT[ts > t_stick_pred + 3e-4]) < 1e-3 * sumN[ts > t_stick_pred + 3e-4])
