@@ -116,7 +116,7 @@ def test_kinetic_energy_of_rigid_motion_of_a_loop(reduction):
     el, mesh, E = perturbed_loop(8, seed=5)
     mesh = build_mesh(el, 8, reduction=reduction)
     v0, omega, centre = np.array([0.4, -1.1]), 12.0, np.array([0.3, 0.1])
-    nodes = np.concatenate([E[:, :4]], axis=0)  # node j = first node of element j
+    nodes = E[:, :4].copy()  # node j = first node of element j
     nodes_dot = rigid_rates(mesh.nodes_to_elements(nodes), v0, omega, centre)[:, :4]
     T_ancf = mesh.kinetic_energy(mesh.reduced_rates_from_nodes(nodes_dot))
     T_num = 0.0

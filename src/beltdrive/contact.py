@@ -219,7 +219,8 @@ class ContactModel:
     def pair_kinematics(self, r, v, idx, k, g, theta, omega) -> ContactState:
         """Kinematics of belt points ``idx`` (positions r, velocities v of all points) against pulleys k."""
         pul = self.system.pulleys
-        c = np.array([pul.centre(kk, theta[kk]) for kk in k]).reshape(-1, 2)
+        cs = np.array([pul.centre(kk, theta[kk]) for kk in range(pul.n)]).reshape(-1, 2)
+        c = cs[k]
         P = pul.P[k]
         om = omega[k]
         d = r[idx] - c
@@ -245,25 +246,34 @@ class ContactModel:
                             armN=-_cross(cP, m), armT=-_cross(C2P, t), wN=wN, wT=wT)
 
     # ------------------------------------------------------------ compliance W_a^T H W_b
-    def compliance(self, pa, da, ka, arma, pb, db, kb, armb) -> np.ndarray:
-        """W_a^T T H_F W_b for columns (point, direction, pulley, pulley arm)."""
-        if self.method == "compliance":
-            sub = self.Cmat[pa][:, :, pb]
-            out = np.einsum("ak,akbl,bl->ab", da, sub, db)
-        else:
-            mesh = self.system.mesh
-            Wa = np.einsum("aiq,ai->qa", self.Phi[pa], da)
-            Wb = np.einsum("biq,bi->qb", self.Phi[pb], db)
-            out = Wa.T @ mesh.solve_mass(Wb) if len(pb) else np.zeros((len(pa), 0))
-        pul = self.system.pulleys
-        same = (ka[:, None] == kb[None, :]) & self.free[ka][:, None]
-        out = out + np.where(same, arma[:, None] * armb[None, :] / pul.J_P[ka][:, None], 0.0)
-        return out
+    def delassus(self, st: ContactState) -> np.ndarray:
+        """W^T T H_F W for the normal and tangential directions of all closed active points.
 
-    def free_accel(self, p, d, k, arm, h_belt, h_pul) -> np.ndarray:
-        """W^T T h: relative acceleration of the columns under the free accelerations h."""
-        a = np.einsum("piq,q->pi", self.Phi[p], h_belt)
-        return np.einsum("pi,pi->p", a, d) + arm * h_pul[k]
+        Returns the (2n, 2n) matrix ordered [normals of the n points, tangents of the n points]:
+        the relative acceleration response of every contact direction to a unit force in every
+        other, belt (M-bar inverse) plus pulley (1/J_P for a pulley that is not speed-driven)
+        part.  Every LCP block of Eq. (38) is a slice or a column combination of it.
+        """
+        n = len(st.idx)
+        Dir = np.stack([st.m, st.t], axis=1)  # (n, 2 directions, 2 components)
+        if self.method == "compliance":
+            sub = self.Cmat[st.idx][:, :, st.idx]  # constant compliance blocks (n, 2, n, 2)
+            D = np.einsum("aik,akbl,bjl->iajb", Dir, sub, Dir, optimize=True).reshape(2 * n, 2 * n)
+        else:  # reference: W matrices and a mass solve
+            W = np.einsum("piq,pdi->qdp", self.Phi[st.idx], Dir).reshape(-1, 2 * n)
+            D = W.T @ self.system.mesh.solve_mass(W)
+        arms = np.concatenate([st.armN, st.armT])
+        kk = np.concatenate([st.pulley, st.pulley])
+        same = (kk[:, None] == kk[None, :]) & self.free[kk][:, None]
+        D += np.where(same, arms[:, None] * arms[None, :] / self.system.pulleys.J_P[kk][:, None], 0.0)
+        return D
+
+    def free_accel(self, st: ContactState, h_belt, h_pul) -> tuple[np.ndarray, np.ndarray]:
+        """W^T T h + w: normal and tangential relative accelerations under the free accelerations h."""
+        a = np.einsum("piq,q->pi", self.Phi[st.idx], h_belt)
+        hp = h_pul[st.pulley]
+        return (np.einsum("pi,pi->p", a, st.m) + st.armN * hp + st.wN,
+                np.einsum("pi,pi->p", a, st.t) + st.armT * hp + st.wT)
 
     # ------------------------------------------------------------ forces
     def forces(self, t, E, Ed, theta, omega, h_belt, h_pul, info=None):
@@ -328,31 +338,27 @@ class ContactModel:
 
     def _solve_lcp(self, st, iS, iN, iH, lamS, mu, mu0, sgn, stick, h_belt, h_pul) -> np.ndarray:
         """Build and solve the LCP of Eqs. (36)-(39); returns x = [lambda_N, lambda_H01, kappa_2]."""
-        idx, k = st.idx, st.pulley
+        idx = st.idx
+        n = len(idx)
         nN, nH = len(iN), len(iH)
+        D = self.delassus(st)
+        Dmm, Dmt, Dtm, Dtt = D[:n, :n], D[:n, n:], D[n:, :n], D[n:, n:]
         # Columns of lambda_N: W_N + sliding friction (W_GN mu_GN) - mu0 W_T for possibly sticking (W_H mu_0HN).
         coef = np.where(stick[iN], -mu0[iN], -mu[iN] * sgn[iN])
-        dB = st.m[iN] + coef[:, None] * st.t[iN]
-        aB = st.armN[iN] + coef * st.armT[iN]
         # Known impact forces: normal, sliding friction or -mu0 W_T for those in I_H.
         coefS = np.where(stick[iS], -mu0[iS], -mu[iS] * sgn[iS])
-        dS = (st.m[iS] + coefS[:, None] * st.t[iS]) * lamS[iS][:, None]
-        aS = (st.armN[iS] + coefS * st.armT[iS]) * lamS[iS]
-        cols_N = (idx[iN], st.m[iN], k[iN], st.armN[iN])
-        cols_H = (idx[iH], st.t[iH], k[iH], st.armT[iH])
-        cols_B = (idx[iN], dB, k[iN], aB)
-        cols_S = (idx[iS], dS, k[iS], aS)
-        one_S = np.ones(len(iS))
-        bN = self.free_accel(*cols_N, h_belt, h_pul) + st.wN[iN]
-        bH = self.free_accel(*cols_H, h_belt, h_pul) + st.wT[iH]
+        aN, aT = self.free_accel(st, h_belt, h_pul)
+        bN = aN[iN]
+        bH = aT[iH]
         if len(iS):
-            bN = bN + self.compliance(*cols_N, *cols_S) @ one_S
-            bH = bH + self.compliance(*cols_H, *cols_S) @ one_S
+            fS = lamS[iS]
+            bN = bN + (Dmm[np.ix_(iN, iS)] + Dmt[np.ix_(iN, iS)] * coefS) @ fS
+            bH = bH + (Dtm[np.ix_(iH, iS)] + Dtt[np.ix_(iH, iS)] * coefS) @ fS
         A = np.zeros((nN + 2 * nH, nN + 2 * nH))
-        A[:nN, :nN] = self.compliance(*cols_N, *cols_B)
-        A[:nN, nN:nN + nH] = self.compliance(*cols_N, *cols_H)
-        A[nN:nN + nH, :nN] = self.compliance(*cols_H, *cols_B)
-        A[nN:nN + nH, nN:nN + nH] = self.compliance(*cols_H, *cols_H)
+        A[:nN, :nN] = Dmm[np.ix_(iN, iN)] + Dmt[np.ix_(iN, iN)] * coef
+        A[:nN, nN:nN + nH] = Dmt[np.ix_(iN, iH)]
+        A[nN:nN + nH, :nN] = Dtm[np.ix_(iH, iN)] + Dtt[np.ix_(iH, iN)] * coef
+        A[nN:nN + nH, nN:nN + nH] = Dtt[np.ix_(iH, iH)]
         A[nN:nN + nH, nN + nH:] = np.eye(nH)
         # lambda_H02 = 2 mu0 lambda_N - lambda_H01 (+ 2 mu0 lambda_S for impact contacts in I_H)
         posN = np.full(len(idx), -1)
@@ -375,7 +381,7 @@ class ContactModel:
         bs = dsc * b
         if self.solver == "warm":
             guess = np.concatenate([self._memN[idx[iN]], self._memH[idx[iH]], self._memK[idx[iH]]])
-            w = solve_warm(As, bs, guess, check_tol=self.check_tol)
+            w = solve_warm(As, bs, guess, check_tol=self.check_tol, repair=lambda bb: _repair(bb, nN, nH))
             res = w.result
             self.counters["lemke_calls"] += w.method == "lemke"
         else:
@@ -389,7 +395,7 @@ class ContactModel:
             self.counters["lcp_failures"] += 1
             raise ContactFailure(f"LCP of size {size} not solved by Lemke's algorithm ({res.status}, "
                                  f"residual {res.residual:.3g})")
-        basic = res.x > 0
+        basic = w.basis if self.solver == "warm" and w.method != "lemke" else _repair(res.x > 0, nN, nH)
         self._memN[idx[iN]] = basic[:nN]
         self._memH[idx[iH]] = basic[nN:nN + nH]
         self._memK[idx[iH]] = basic[nN + nH:]
@@ -500,3 +506,18 @@ class ContactModel:
                     out["speed_loss_rad_s"] = float(om[a] * pul.radius[a] / pul.radius[b] - om[b])
         return out
 
+
+def _repair(basis: np.ndarray, nN: int, nH: int) -> np.ndarray:
+    """Replace the singular basis choice of a possibly sticking point.
+
+    With lambda_H01 non-basic and kappa_2 basic, kappa_2's column vanishes in the basis
+    rows (its only entry is in the kappa_1 row): singular.  It occurs for points without
+    normal force, whose friction variables are degenerate; the equivalent regular choice
+    is both basic (lambda_H01 = 0, kappa_2 = -gT_ddot).
+    """
+    basis = basis.copy()
+    h01 = basis[nN:nN + nH]
+    k2 = basis[nN + nH:]
+    bad = k2 & ~h01
+    h01[bad] = True
+    return basis

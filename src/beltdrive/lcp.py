@@ -459,6 +459,7 @@ def solve_warm(
     *,
     max_pivot_rounds: int = 8,
     check_tol: float = 1e-8,
+    repair=None,
 ) -> WarmResult:
     """Solve LCP(A, b) starting from a guessed basis, with Lemke's algorithm as the fallback.
 
@@ -474,6 +475,8 @@ def solve_warm(
     ----------
     A, b : the LCP data (``y = A x + b``)
     guess : boolean (n,), True where ``x_i`` is expected basic (positive)
+    repair : optional callable ``basis -> basis`` applied to every trial basis, to
+        replace combinations the caller knows to be singular
     """
     A = np.asarray(A, dtype=float)
     b = np.asarray(b, dtype=float).reshape(-1)
@@ -486,6 +489,8 @@ def solve_warm(
     best_bad = n + 1
     stalls = 0
     for rnd in range(max_pivot_rounds + 1):
+        if repair is not None:
+            basis = repair(basis)
         sol = _basis_solution(A, b, basis)
         factorisations += 1
         if sol is None:

@@ -14,11 +14,13 @@ frequency limits it, ``h ~ 2.828/omega_max ~ L``.
 
 Eigenvalues near zero (rigid-body modes; in first-order form they form Jordan
 blocks that finite differences split into pairs of size ~ sqrt(noise)) never
-limit the step and are treated as stable, as are eigenvalues whose positive
-real part is at the noise level of the finite-difference Jacobian.  Eigenvalues
-with a clearly positive real part belong to a physically unstable linearised
-system (RK4 follows those correctly at any small step); they are excluded from
-the step criterion and counted in the result.
+limit the step and are treated as stable.  An eigenvalue with a positive real
+part (finite-difference noise on an undamped mode, or a physically growing
+mode: a linearisation about a state that is not an equilibrium, a compressed
+ring) is treated as neutral: its real part is set to zero, so its frequency
+still limits the step (a growing mode cannot be followed at a step that would
+make the neutral one unstable).  Those with a real part above the noise level
+are counted in the result of :func:`stable_step`.
 """
 
 from __future__ import annotations
@@ -95,15 +97,16 @@ def _blocks(system: Any, n: int) -> list[slice]:
 
 
 def _classify(lam: np.ndarray, zero_tol: float, noise_tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Split eigenvalues into (used, negligible mask, unstable mask); used ones have Re clipped to <= 0."""
+    """(eigenvalues that limit the step, with Re clipped to <= 0; negligible mask; growing mask)."""
     lam = np.asarray(lam, dtype=complex).ravel()
     mag = np.abs(lam)
     big = float(np.max(mag)) if lam.size else 0.0
     negligible = mag <= zero_tol * big
-    unstable = (~negligible) & (lam.real > noise_tol * mag)
-    used = lam[~negligible & ~unstable]
+    growing = (~negligible) & (lam.real > noise_tol * mag)
+    used = lam[~negligible]
     used = np.minimum(used.real, 0.0) + 1j * used.imag
-    return used, negligible, unstable
+    used = used[np.abs(used) > zero_tol * big]  # a growing real eigenvalue clips to 0: no limit
+    return used, negligible, growing
 
 
 def _unit_limit(d: np.ndarray) -> np.ndarray:
@@ -138,9 +141,8 @@ def rk4_stable_step(eigenvalues, zero_tol: float = 1e-6, noise_tol: float = 1e-6
     eigenvalues : array of complex eigenvalues [1/s]
     zero_tol : eigenvalues with ``|lambda| <= zero_tol * max|lambda|`` are treated
         as zero (rigid-body modes): they never limit the step.
-    noise_tol : a positive real part up to ``noise_tol * |lambda|`` is treated as
-        zero (finite-difference noise on an undamped mode); larger positive real
-        parts (a physically unstable linearisation) are excluded.
+    noise_tol : only used to count growing modes (see :func:`stable_step`); every
+        positive real part is set to zero for the step criterion.
 
     Returns
     -------
@@ -166,8 +168,9 @@ def stable_step(system: Any, t: float = 0.0, y: np.ndarray | None = None, eps: f
         ``most_negative_real``: the eigenvalue with the most negative real part;
         ``largest_imag``: the eigenvalue with the largest |imaginary part|;
         ``spectral_radius``: max |lambda| [1/s];
-        ``n_state``, ``n_negligible`` (treated as zero), ``n_unstable`` (excluded,
-        positive real part), ``max_unstable_real`` (their largest real part, 0 if none);
+        ``n_state``, ``n_negligible`` (treated as zero), ``n_unstable`` (real part
+        above ``noise_tol * |lambda|``: growing modes of the linearisation, treated as
+        neutral), ``max_unstable_real`` (their largest real part [1/s], 0 if none);
         ``eigenvalues``: all eigenvalues (complex array).
     """
     if y is None:

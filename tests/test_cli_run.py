@@ -1,0 +1,96 @@
+"""`beltdrive run` on a tiny ring writes results.nc and summary.json with the documented content."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from beltdrive.cli import main
+
+RING_TOML = """
+name = "tiny_ring"
+
+[belt]
+density_kg_m3 = 1036.0
+youngs_modulus_Pa = 1.0e8
+damping_Pa_s = 5000.0
+area_m2 = 1.0e-4
+inertia_m4 = 2.08e-10
+elements = 8
+natural_length_m = 1.0
+initial_speed_m_s = 10.0
+ring = { center_m = [0.0, 0.0], radius_m = 0.159154943 }
+
+[solver]
+# stability.stable_step: 2.0e-4 s for this ring
+step_s = 2.0e-5
+t_end_s = 2.0e-3
+output_interval_s = 2.0e-4
+"""
+
+
+@pytest.fixture()
+def ring_file(tmp_path):
+    p = tmp_path / "tiny_ring.toml"
+    p.write_text(RING_TOML)
+    return p
+
+
+def test_cli_run_writes_results_and_summary(ring_file, tmp_path, capsys):
+    xr = pytest.importorskip("xarray")
+    out = tmp_path / "out"
+    rc = main(["run", str(ring_file), "--out", str(out), "--no-progress"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert "reached t_end" in cap.out
+
+    with xr.open_dataset(out / "results.nc") as ds:
+        for var in ["theta_rad", "omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "axial_force_N",
+                    "kinetic_energy_J", "strain_energy_J", "nodes", "bp_x_m"]:
+            assert var in ds.variables, var
+        t = ds["time"].values
+        np.testing.assert_allclose(t, np.arange(11) * 2e-4, atol=1e-15)  # t = 0 and every 10 steps
+        assert ds["nodes"].shape == (11, 8, 4)
+        assert ds["axial_force_N"].shape == (11, 8)  # one point per element (default)
+        assert ds["time"].attrs["units"] == "s" and ds["axial_force_N"].attrs["units"] == "N"
+        np.testing.assert_allclose(ds["bp_x_m"].values, (np.arange(8) + 0.5) / 8)
+        # initial state: ring of radius R = L0 / (2 pi), i.e. at its natural length: no tension up
+        # to the 8-element Hermite circle, whose mid-element stretch is short by ~2e-4
+        # (measured -1.97 N = -2e-4 EA); tolerance 5e-4 EA = 5 N
+        r0 = np.hypot(ds["nodes"].values[0, :, 0], ds["nodes"].values[0, :, 1])
+        np.testing.assert_allclose(r0, 0.159154943, rtol=1e-9)
+        assert np.max(np.abs(ds["axial_force_N"].values[0])) < 5.0
+        # kinetic energy at t = 0: 0.5 * rho A L0 v^2 (rigid rotation at 10 m/s); the 8-element
+        # Hermite curve lies slightly inside the circle between nodes (measured -1.0e-3): 3e-3
+        assert ds["kinetic_energy_J"].values[0] == pytest.approx(0.5 * 1036e-4 * 1.0 * 100.0, rel=3e-3)
+        F = ds["axial_force_N"].values
+        t_rec = t
+
+    s = json.loads((out / "summary.json").read_text())
+    assert {"drive", "t_end_s", "window_s", "pulleys", "belt", "performance"} <= set(s)
+    assert s["drive"] == "tiny_ring"
+    assert s["t_end_s"] == pytest.approx(2e-3, rel=1e-12)
+    assert s["pulleys"] == {}
+    assert set(s["belt"]) >= {"axial_force_mean_N"}
+    assert set(s["performance"]) >= {"wall_time_s", "steps", "rhs_evaluations"}
+    assert s["performance"]["steps"] == 100
+    assert s["performance"]["rhs_evaluations"] == 400  # 4 per RK4 step; sampling not counted
+    assert s["performance"]["wall_time_s"] > 0
+    # default window: the last third of the run; the mean is over the samples inside it
+    assert s["window_s"] == pytest.approx([2e-3 * 2 / 3, 2e-3])
+    sel = t_rec >= 2e-3 * 2 / 3 - 1e-12
+    assert s["belt"]["axial_force_mean_N"] == pytest.approx(float(np.mean(F[sel])), rel=1e-12)
+    assert s["belt"]["axial_force_mean_N"] > 1.0  # the spinning ring is being stretched
+
+
+def test_cli_run_t_end_override(ring_file, tmp_path, capsys):
+    out = tmp_path / "short"
+    assert main(["run", str(ring_file), "--out", str(out), "--t-end", "4e-4", "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["performance"]["steps"] == 20
+    assert s["t_end_s"] == pytest.approx(4e-4)
+    assert s["window_s"][1] == pytest.approx(4e-4)
+    assert main(["run", str(ring_file), "--t-end", "-1", "--no-progress"]) == 2
+    assert "--t-end" in capsys.readouterr().err
