@@ -53,8 +53,12 @@ def _run(args: argparse.Namespace) -> int:
         from .system import compile_drive
 
         system = compile_drive(drive)
-    except (DriveFileError, GeometryError) as exc:
+    except DriveFileError as exc:
         print(f"error: {args.drive}:\n  " + str(exc).replace("\n", "\n  "), file=sys.stderr)
+        return 2
+    except GeometryError as exc:
+        field = "belt.route" if drive.belt.route is not None else "pulleys"
+        print(f"error: {args.drive}:\n  {field}: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else Path("out") / drive.name
     t_end = args.t_end if args.t_end is not None else None

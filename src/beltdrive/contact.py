@@ -175,6 +175,16 @@ class ContactModel:
         v.append(abs(self.system.drive.belt.initial_speed_m_s))
         return max(max(v), 1.0)
 
+    def snapshot(self):
+        """Warm-start memory and counters (see :meth:`restore`)."""
+        return (self._memN.copy(), self._memH.copy(), self._memK.copy(), dict(self.counters))
+
+    def restore(self, saved) -> None:
+        """Restore what :meth:`snapshot` saved, keeping the maximum penetration seen."""
+        pen = self.counters["max_penetration_m"]
+        self._memN, self._memH, self._memK, self.counters = saved[0], saved[1], saved[2], dict(saved[3])
+        self.counters["max_penetration_m"] = max(pen, self.counters["max_penetration_m"])
+
     def reset_counters(self) -> None:
         self.counters = {"lcp_solves": 0, "lcp_failures": 0, "lcp_retries": 0, "lemke_calls": 0, "max_lcp_size": 0, "max_lcp_residual": 0.0,
                          "max_penetration_m": 0.0}

@@ -166,18 +166,18 @@ class ElementData:
         return lam * (self.EA * eps + self.etaA * epsd)
 
     def strain_energy(self, E: np.ndarray) -> float:
-        """Axial plus bending strain energy (exact quadrature) [J]."""
-        xi, w = gauss(AXIAL_POINTS_FULL)
-        _, eps, _ = self.strain(E, np.zeros_like(E), xi)
-        axial = 0.5 * self.EA * np.sum(eps**2 * (w * self.L))
+        """Axial plus bending strain energy [J], with the axial quadrature of the forces
+        (exact with full integration; with reduced integration the energy whose gradient
+        the forces are)."""
+        _, eps, _ = self.strain(E, np.zeros_like(E), self.axial_xi)
+        axial = 0.5 * self.EA * np.sum(eps**2 * self.axial_wL)
         bend = 0.5 * np.einsum("ni,ij,nj->", E, self.bending, E)
         return float(axial + bend)
 
     def dissipation(self, E: np.ndarray, Edot: np.ndarray) -> float:
-        """Dissipated power int eta*A*eps_dot^2 dx over all elements [W] (exact quadrature)."""
-        xi, w = gauss(AXIAL_POINTS_FULL)
-        _, _, epsd = self.strain(E, Edot, xi)
-        return float(self.etaA * np.sum(epsd**2 * (w * self.L)))
+        """Dissipated power int eta*A*eps_dot^2 dx over all elements [W] (axial quadrature of the forces)."""
+        _, _, epsd = self.strain(E, Edot, self.axial_xi)
+        return float(self.etaA * np.sum(epsd**2 * self.axial_wL))
 
 
 def element_data(

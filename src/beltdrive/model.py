@@ -303,7 +303,8 @@ class Drive(_Strict):
                 cb = _geom_centre(b)
                 d = math.hypot(ca[0] - cb[0], ca[1] - cb[1])
                 if d <= a.radius_m + b.radius_m:
-                    raise ValueError(f"pulleys '{a.name}' and '{b.name}' overlap")
+                    raise ValueError(f"pulleys: '{a.name}' and '{b.name}' overlap (centre distance "
+                                     f"{d:.6g} m <= sum of radii {a.radius_m + b.radius_m:.6g} m)")
         if self.output.window_s is not None and self.output.window_s[1] > self.solver.t_end_s * (1 + 1e-12):
             raise ValueError("output.window_s ends after solver.t_end_s")
         return self
@@ -340,7 +341,7 @@ def _format_errors(err: ValidationError) -> str:
         elif e["type"] == "missing":
             msg = "missing required field"
         msg = msg.removeprefix("Value error, ")
-        lines.append(f"{loc or '(file)'}: {msg}")
+        lines.append(f"{loc}: {msg}" if loc else msg)
     return "\n".join(lines)
 
 

@@ -42,8 +42,13 @@ class Recorder:
     def __call__(self, t: float, y: np.ndarray) -> None:
         sysm = self.system
         info: dict = {}
+        # Sampling must not change the run: keep the rhs counter and the contact model's
+        # warm-start memory and counters as they were.
+        saved = sysm.contact.snapshot() if sysm.contact is not None else None
         sysm.rhs(t, y, info)
-        sysm.counters["rhs"] -= 1  # sampling is not part of the integration cost
+        sysm.counters["rhs"] -= 1
+        if saved is not None:
+            sysm.contact.restore(saved)
         q, qd, theta, _ = sysm.split(y)
         E = sysm.mesh.element_coords(q)
         Ed = sysm.mesh.element_rates(qd)
