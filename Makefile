@@ -14,7 +14,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/beltdrive run examples/spinning_ring.toml --out out/spinning_ring
+	$(BIN)/beltdrive run examples/cepon2009_steady.toml --out out/cepon2009_steady --t-end 0.05
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -32,6 +32,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--t-end", type=float, default=None, metavar="S",
                      help="end time [s] overriding solver.t_end_s (e.g. for a short trial run)")
     run.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
+    rep = sub.add_parser(
+        "report",
+        help="steady-state checks of a finished run (torques, span tensions, creep, stick/slip zones)",
+        description="Read DIR/results.nc and DIR/summary.json of a finished run and print the "
+        "verification numbers over the averaging window: driver torque, span tensions and their "
+        "difference against load/R, speed loss against the creep kinematics with the run's own "
+        "span tensions, stick and slip zones on every pulley, penetration and LCP counters.",
+    )
+    rep.add_argument("dir", metavar="DIR", help="output folder of `beltdrive run`")
+    rep.add_argument("--drive", metavar="DRIVE", default=None,
+                     help="drive file (default: the drive stored in results.nc)")
+    rep.add_argument("--json", metavar="FILE", default=None, help="also write the numbers as JSON")
     try:
         from . import analytic
 
@@ -72,11 +84,32 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    from .model import DriveFileError
+    from .report import format_report, steady_report
+
+    d = Path(args.dir)
+    if not (d / "results.nc").is_file() or not (d / "summary.json").is_file():
+        print(f"error: {d}: no results.nc and summary.json (run `beltdrive run` first)", file=sys.stderr)
+        return 2
+    try:
+        rep = steady_report(d, args.drive)
+    except (DriveFileError, KeyError) as exc:
+        print(f"error: {d}: {exc}", file=sys.stderr)
+        return 2
+    print(format_report(rep))
+    if args.json:
+        Path(args.json).write_text(json.dumps(rep, indent=2) + "\n")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command == "run":
         return _run(args)
+    if args.command == "report":
+        return _report(args)
     if args.command == "analytic":
         from . import analytic
 

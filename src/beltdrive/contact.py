@@ -466,13 +466,20 @@ class ContactModel:
 
     def _wrap_angle(self, st) -> np.ndarray:
         """Angle of each contact point on its pulley, measured from the belt's arrival point
-        of the initial wrap, in the running direction (counterclockwise)."""
+        of the initial wrap, in the running direction (counterclockwise).  Points before the
+        arrival point (or after the exit by more than half the free angle) get negative angles."""
         path = self.system.path
         route = self.system.route
-        start = {route[a.pulley]: a.angle_start for a in path.arcs if a.pulley >= 0}
+        start = np.zeros(self.system.pulleys.n)
+        wrap = np.full(self.system.pulleys.n, 2 * np.pi)
+        for a in path.arcs:
+            if a.pulley >= 0:
+                start[route[a.pulley]] = a.angle_start
+                wrap[route[a.pulley]] = a.wrap
         phi = np.arctan2(st.m[:, 1], st.m[:, 0])
-        theta_start = np.array([start.get(int(k), 0.0) for k in st.pulley])
-        return (phi - theta_start) % (2 * np.pi)
+        ang = (phi - start[st.pulley]) % (2 * np.pi)
+        w = wrap[st.pulley]
+        return np.where(ang > 0.5 * (w + 2 * np.pi), ang - 2 * np.pi, ang)
 
     def span_tensions(self, E, Ed, theta) -> np.ndarray:
         """Axial force at the belt point nearest the middle of each free span [N]."""

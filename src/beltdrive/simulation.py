@@ -44,6 +44,7 @@ def _attrs(drive: Drive, res: IntegrationResult) -> dict:
         "message": res.message,
         "Conventions": "CF-1.8",
         "source": "beltdrive",
+        "drive_json": drive.model_dump_json(),
     }
 
 

@@ -1,0 +1,165 @@
+"""Steady-state checks of a finished run: the numbers a verification study reports.
+
+:func:`steady_report` reads a run's ``results.nc`` and ``summary.json`` and
+computes, over the averaging window:
+
+* the driver torque and the torque balance ``(T_tight - T_slack) R`` of each pulley;
+* the speed loss against the creep kinematics evaluated with the run's own span
+  tensions: steady belt flux gives ``omega_2 R_2 / lambda(T_arriving at 2) =
+  omega_1 R_1 / lambda(T_arriving at 1)``, with lambda from the belt's force law
+  ``T = EA lambda (lambda^2 - 1)/2`` and, for comparison, the small-strain form
+  ``(1 + T_s/EA)/(1 + T_t/EA)``;
+* the stick and slip zones along each wrap (fraction of samples in the sticking
+  set per angular bin), their order and the angle where slip starts;
+* the maximum penetration and the LCP counters.
+
+``beltdrive report DIR`` prints them.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .contact import SET_STICKING
+from .geometry import stretch_from_tension
+from .model import parse_drive
+
+__all__ = ["steady_report", "zones_along_wrap", "format_report"]
+
+
+def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins: int = 36) -> dict:
+    """Sticking fraction per angular bin along the wrap of one pulley over ``window``."""
+    sel = ds.sel(time=slice(window[0], window[1]))
+    on = sel["contact_pulley"].values == pulley_index
+    ang = sel["contact_wrap_angle_rad"].values[on]
+    stick = sel["contact_set"].values[on] == SET_STICKING
+    fN = sel["f_N_N_m"].values[on]
+    fT = sel["f_T_N_m"].values[on]
+    gT = sel["gT_dot_m_s"].values[on]
+    if ang.size == 0:
+        return {"edges_deg": [], "stick_fraction": [], "zones": []}
+    edges = np.linspace(float(np.min(ang)), float(np.max(ang)) + 1e-9, n_bins + 1)
+    k = np.clip(np.digitize(ang, edges) - 1, 0, n_bins - 1)
+    count = np.bincount(k, minlength=n_bins)
+    frac = np.bincount(k, weights=stick, minlength=n_bins) / np.maximum(count, 1)
+    mean = lambda v: (np.bincount(k, weights=v, minlength=n_bins) / np.maximum(count, 1))  # noqa: E731
+    label = np.where(count == 0, "", np.where(frac >= 0.5, "stick", "slip"))
+    zones: list[list] = []
+    for i, lab in enumerate(label):
+        if not lab:
+            continue
+        if zones and zones[-1][0] == lab:
+            zones[-1][2] = float(np.degrees(edges[i + 1]))
+        else:
+            zones.append([lab, float(np.degrees(edges[i])), float(np.degrees(edges[i + 1]))])
+    return {
+        "edges_deg": np.degrees(edges).tolist(),
+        "stick_fraction": frac.tolist(),
+        "f_N_mean_N_m": mean(fN).tolist(),
+        "f_T_mean_N_m": mean(fT).tolist(),
+        "gT_dot_mean_m_s": mean(gT).tolist(),
+        "zones": zones,
+    }
+
+
+def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> dict:
+    """Verification numbers of a two-pulley run written by ``beltdrive run``.
+
+    The drive is read from the results file (``drive_json`` attribute) unless
+    ``drive_file`` is given.
+    """
+    import xarray as xr
+
+    out = Path(out_dir)
+    summary = json.loads((out / "summary.json").read_text())
+    with xr.open_dataset(out / "results.nc") as ds:
+        ds = ds.load()
+    if drive_file is not None:
+        from .model import load_drive
+
+        drive = load_drive(drive_file)
+    else:
+        drive = parse_drive(json.loads(ds.attrs["drive_json"]))
+    window = tuple(summary["window_s"])
+    pul = drive.pulleys
+    names = [p.name for p in pul]
+    EA = drive.belt.youngs_modulus_Pa * drive.belt.area_m2
+    rep: dict = {"drive": drive.name, "window_s": list(window), "status": summary["status"],
+                 "contact": summary.get("contact"), "performance": summary["performance"]}
+    spans = summary.get("spans", [])
+    speed = [i for i, p in enumerate(pul) if p.drive.kind == "speed"]
+    if len(pul) == 2 and len(speed) == 1 and len(spans) == 2:
+        a = speed[0]
+        b = 1 - a
+        om = {n: summary["pulleys"][n]["omega_mean_rad_s"] for n in names}
+        tq = {n: summary["pulleys"][n]["torque_mean_Nm"] for n in names}
+        # span arriving at each pulley
+        arriving = {s["to"]: s["tension_mean_N"] for s in spans}
+        T_arr_a, T_arr_b = arriving[names[a]], arriving[names[b]]
+        tight, slack = max(T_arr_a, T_arr_b), min(T_arr_a, T_arr_b)
+        Ra, Rb = pul[a].radius_m, pul[b].radius_m
+        lam_a, lam_b = stretch_from_tension(EA, T_arr_a), stretch_from_tension(EA, T_arr_b)
+        om_b_kin = om[names[a]] * Ra / Rb * lam_b / lam_a
+        om_b_lin = om[names[a]] * Ra / Rb * (1 + T_arr_b / EA) / (1 + T_arr_a / EA)
+        loss = summary.get("speed_loss_rad_s")
+        loss_kin = om[names[a]] * Ra / Rb - om_b_kin
+        loss_lin = om[names[a]] * Ra / Rb - om_b_lin
+        load = abs(drive.pulleys[b].drive.profile and _final(drive.pulleys[b].drive.profile))
+        rep.update({
+            "driver": names[a], "driven": names[b],
+            "driver_torque_mean_Nm": tq[names[a]],
+            "driven_load_Nm": load,
+            "tight_N": tight, "slack_N": slack,
+            "tension_difference_N": tight - slack,
+            "expected_difference_N": load / Rb if load else None,
+            "speed_loss_rad_s": loss,
+            "speed_loss_creep_kinematics_rad_s": loss_kin,
+            "speed_loss_creep_small_strain_rad_s": loss_lin,
+        })
+    rep["max_penetration_m"] = (summary.get("contact") or {}).get("max_penetration_m")
+    zones = {}
+    for k, name in enumerate(names):
+        z = zones_along_wrap(ds, k, window)
+        zones[name] = z["zones"]
+    rep["zones"] = zones
+    return rep
+
+
+def _final(profile) -> float:
+    from .profiles import final_value
+
+    return final_value(profile)
+
+
+def format_report(rep: dict) -> str:
+    """Human-readable text of :func:`steady_report`."""
+    lines = [f"steady-state report: {rep['drive']}  (window {rep['window_s'][0]:g}-{rep['window_s'][1]:g} s, "
+             f"status {rep['status']})"]
+
+    def row(label, value, unit="", fmt="{:.6g}"):
+        lines.append(f"  {label:<44} {fmt.format(value) if value is not None else '-':>14} {unit}")
+
+    if "tight_N" in rep:
+        row("driver torque (mean)", rep["driver_torque_mean_Nm"], "N m")
+        row("tight span tension", rep["tight_N"], "N")
+        row("slack span tension", rep["slack_N"], "N")
+        row("tight - slack", rep["tension_difference_N"], "N")
+        row("load torque / R_driven", rep["expected_difference_N"], "N")
+        row("speed loss (simulated)", rep["speed_loss_rad_s"], "rad/s")
+        row("speed loss, creep kinematics, own tensions", rep["speed_loss_creep_kinematics_rad_s"], "rad/s")
+        row("  same, small-strain (1+eps_s)/(1+eps_t)", rep["speed_loss_creep_small_strain_rad_s"], "rad/s")
+    row("max penetration", rep["max_penetration_m"], "m")
+    c = rep.get("contact") or {}
+    for key in ("lcp_solves", "lcp_failures", "lcp_retries", "lemke_calls", "max_lcp_size", "max_lcp_residual"):
+        if key in c:
+            row(key, c[key])
+    perf = rep["performance"]
+    row("wall time", perf["wall_time_s"], "s")
+    row("steps", perf["steps"])
+    for name, zs in rep["zones"].items():
+        txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
+        lines.append(f"  zones on {name:<35} {txt}")
+    return "\n".join(lines)
