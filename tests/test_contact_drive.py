@@ -136,3 +136,69 @@ def test_short_run_of_the_paper_drive_has_no_lcp_failure():
     assert c["lcp_solves"] > 0
     assert c["max_penetration_m"] < 1e-4
     assert set(out.summary) >= {"spans", "contact", "speed_loss_rad_s"}
+
+
+def test_unsolvable_lcp_stops_the_run_and_keeps_results(tmp_path, monkeypatch, capsys):
+    """An LCP that Lemke cannot solve (here: forced to report a ray after 40 solves) stops the
+    run with a clear message; the samples up to then are written and the CLI exits with 1."""
+    import beltdrive.contact as contact_mod
+    from beltdrive.cli import main
+    from beltdrive.lcp import LCPResult, WarmResult
+
+    real = contact_mod.solve_warm
+    calls = {"n": 0}
+
+    def flaky(A, b, guess, **kw):
+        calls["n"] += 1
+        if calls["n"] > 40:
+            ray = LCPResult(x=np.zeros(len(b)), y=b.copy(), status="ray", iterations=3, residual=0.0,
+                            complementarity=0.0)
+            return WarmResult(ray, np.zeros(len(b), bool), "lemke", 0)
+        return real(A, b, guess, **kw)
+
+    monkeypatch.setattr(contact_mod, "solve_warm", flaky)
+    monkeypatch.setattr(contact_mod, "lemke", lambda A, b, **kw: LCPResult(
+        x=np.zeros(len(b)), y=b.copy(), status="ray", iterations=3, residual=0.0, complementarity=0.0))
+    drive_file = tmp_path / "two.toml"
+
+    drive_file.write_text("""
+name = "two"
+[belt]
+density_kg_m3 = 1036.0
+youngs_modulus_Pa = 1e8
+damping_Pa_s = 5000.0
+area_m2 = 1e-4
+inertia_m4 = 2.08e-10
+elements = 16
+initial_tension_N = 300.0
+[[pulleys]]
+name = "a"
+center_m = [0.0, 0.0]
+radius_m = 0.08
+inertia_kg_m2 = 0.02
+drive = { kind = "speed", profile = { type = "constant", value = 10.0 } }
+[[pulleys]]
+name = "b"
+center_m = [0.25, 0.0]
+radius_m = 0.08
+inertia_kg_m2 = 0.02
+[solver]
+step_s = 4e-6
+t_end_s = 0.001
+output_interval_s = 8e-6
+""")
+    out = tmp_path / "out"
+    status = main(["run", str(drive_file), "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "LCP" in err and "Lemke" in err and "Traceback" not in err
+    import json
+
+    import xarray as xr
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed"
+    assert summary["contact"]["lcp_failures"] == 1
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert ds.attrs["status"] == -1
+        assert 1 <= ds.sizes["time"] < 126  # stopped early, samples so far kept
