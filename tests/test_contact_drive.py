@@ -70,8 +70,8 @@ def moving():
 
 def test_lcp_solution_satisfies_the_contact_laws(moving):
     """Recompute the relative accelerations from the accelerations the rhs returns, Eq. (22):
-    continuous contacts have gN_ddot >= 0 complementary to lambda_N, sticking contacts
-    gT_ddot = 0, saturated ones slide against their friction; sliding ones carry mu lambda_N."""
+    continuous contacts have gN_ddot + gN_dot/tau >= 0 complementary to lambda_N, sticking
+    contacts gT_ddot + gT_dot/tau = 0, all friction inside the cone; sliding ones carry mu lambda_N."""
     sysm, y = moving
     info = {}
     dy = sysm.rhs(0.003, y, info)
@@ -85,8 +85,9 @@ def test_lcp_solution_satisfies_the_contact_laws(moving):
     omp, _, _ = sysm.pulleys.prescribed(0.003, th, om)
     st, _, _, _ = cm.kinematics(E, Ed, th, omp)
     acc = np.einsum("piq,q->pi", cm.Phi[st.idx], qdd)
-    gNdd = np.einsum("pi,pi->p", st.m, acc) + st.armN * al[st.pulley] + st.wN
-    gTdd = np.einsum("pi,pi->p", st.t, acc) + st.armT * al[st.pulley] + st.wT
+    # The contact law holds for g_ddot + g_dot/tau (velocity relaxation; tau = 2 steps).
+    gNdd = np.einsum("pi,pi->p", st.m, acc) + st.armN * al[st.pulley] + st.wN + cm.inv_tau * st.gN_dot
+    gTdd = np.einsum("pi,pi->p", st.t, acc) + st.armT * al[st.pulley] + st.wT + cm.inv_tau * st.gT_dot
     rec = info["record"]
     sets = rec["contact_set"][st.idx]
     lN = rec["lambda_N_N"][st.idx]

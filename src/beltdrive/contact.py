@@ -23,6 +23,14 @@ from the pulley and a positive lambda_T pushes the belt forward along t; the
 paper's W_N carries the opposite sign (its normal points into the pulley) — the
 equations are the same.
 
+Deviation from the paper (``contact.velocity_relaxation_steps``, default 2): the
+LCP rows of continuous and possibly sticking contacts carry ``g_dot / tau``
+(tau = 2 steps), so that the relative velocity a contact has when it joins
+I_N or I_H decays instead of persisting under ``g_ddot = 0``.  With explicit
+RK4 a sliding point changes its relative velocity by up to mu0 p h/(rho A)
+(~0.4 m/s per step on the paper's drive) and would otherwise keep a spurious
+creep velocity of that order in the stick zone.
+
 Sets (Eq. 28): closed I_S* (g_N <= 0); impact I_S (|gN_dot| > tol_N): penalty
 force ``max(0, -K_p g_N - C_p gN_dot)`` (Eq. 29, never adhesive); continuous
 I_N (|gN_dot| <= tol_N): LCP; possibly sticking I_H (|gT_dot| <= tol_T): LCP
@@ -138,7 +146,9 @@ class ContactModel:
         self.free = pul.kind != 2
         v_ref = self._reference_speed()
         self.tol_N = cfg.normal_velocity_tol_m_s or 1e-3 * v_ref
-        self.tol_T = cfg.tangential_velocity_tol_m_s or 1e-3 * v_ref
+        self.tol_T = cfg.tangential_velocity_tol_m_s or max(1e-3 * v_ref, self._cone_velocity_step())
+        k = cfg.velocity_relaxation_steps
+        self.inv_tau = 1.0 / (k * sysm.drive.solver.step_s) if k > 0 else 0.0
         self.solver = cfg.lcp_solver
         # Relative acceptance tolerance of LCP solutions: round-off of the pivoting grows with the
         # condition number of A (up to ~1e8 for neighbouring points on a stiff belt), so relative
@@ -184,6 +194,16 @@ class ContactModel:
         pen = self.counters["max_penetration_m"]
         self._memN, self._memH, self._memK, self.counters = saved[0], saved[1], saved[2], dict(saved[3])
         self.counters["max_penetration_m"] = max(pen, self.counters["max_penetration_m"])
+
+    def _cone_velocity_step(self) -> float:
+        """Relative tangential velocity the friction cone changes in one step, mu0 p h / (rho A),
+        with the contact pressure p = 2 T0 / R_min of a belt at twice its rest tension."""
+        sysm = self.system
+        b = sysm.drive.belt
+        lam = sysm.path.length / sysm.mesh.natural_length
+        T0 = max(b.youngs_modulus_Pa * b.area_m2 * lam * (lam * lam - 1.0) / 2.0, 0.0)
+        p = 2.0 * T0 / float(np.min(sysm.pulleys.radius))
+        return float(np.max(sysm.pulleys.mu0)) * p * sysm.drive.solver.step_s / (b.density_kg_m3 * b.area_m2)
 
     def reset_counters(self) -> None:
         self.counters = {"lcp_solves": 0, "lcp_failures": 0, "lcp_retries": 0, "lemke_calls": 0, "max_lcp_size": 0, "max_lcp_residual": 0.0,
@@ -358,8 +378,9 @@ class ContactModel:
         # Known impact forces: normal, sliding friction or -mu0 W_T for those in I_H.
         coefS = np.where(stick[iS], -mu0[iS], -mu[iS] * sgn[iS])
         aN, aT = self.free_accel(st, h_belt, h_pul)
-        bN = aN[iN]
-        bH = aT[iH]
+        # Velocity relaxation (velocity_relaxation_steps): g_ddot + g_dot/tau instead of g_ddot.
+        bN = aN[iN] + self.inv_tau * st.gN_dot[iN]
+        bH = aT[iH] + self.inv_tau * st.gT_dot[iH]
         if len(iS):
             fS = lamS[iS]
             bN = bN + (Dmm[np.ix_(iN, iS)] + Dmt[np.ix_(iN, iS)] * coefS) @ fS

@@ -213,9 +213,19 @@ class Contact(_Strict):
 
     Velocity tolerances decide set membership, Eq. (28): |gN_dot| below
     ``normal_velocity_tol_m_s`` counts as zero (continuous contact), |gT_dot|
-    below ``tangential_velocity_tol_m_s`` as zero (possibly sticking).  Both
-    default to 1e-3 times the reference belt speed (the largest surface speed
-    of a speed-driven pulley's final value, at least 1 m/s).
+    below ``tangential_velocity_tol_m_s`` as zero (possibly sticking).
+    Defaults: the normal one 1e-3 times the reference belt speed (the largest
+    surface speed of a speed-driven pulley's final value, at least 1 m/s); the
+    tangential one the larger of that and the relative-velocity change that
+    the friction cone can produce in one step, ``mu0 * p * h / (rho A)`` with
+    ``p = 2 T0 / R_min`` (so that a sliding point cannot jump over the band).
+
+    ``velocity_relaxation_steps`` (k): continuous and possibly sticking
+    contacts enforce ``gN_ddot + gN_dot/tau >= 0`` and ``gT_ddot + gT_dot/tau
+    = 0`` with ``tau = k * step_s`` instead of the paper's ``g_ddot = 0``: the
+    relative velocity they carry when they join the set decays within a few
+    steps instead of persisting (a drift of penetration and a spurious creep in
+    the stick zone).  ``0`` gives the paper's acceleration-level law exactly.
 
     ``lcp_solver``: "warm" starts from the basis of the previous solution
     (one factorisation when the sets did not change; Lemke's algorithm when
@@ -230,6 +240,7 @@ class Contact(_Strict):
     normal_velocity_tol_m_s: PosFloat | None = None
     tangential_velocity_tol_m_s: PosFloat | None = None
     lcp_solver: Literal["warm", "lemke"] = "warm"
+    velocity_relaxation_steps: NonNegFloat = 2.0
 
 
 class Solver(_Strict):
