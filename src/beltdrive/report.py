@@ -46,7 +46,13 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
     count = np.bincount(k, minlength=n_bins)
     frac = np.bincount(k, weights=stick, minlength=n_bins) / np.maximum(count, 1)
     mean = lambda v: (np.bincount(k, weights=v, minlength=n_bins) / np.maximum(count, 1))  # noqa: E731
-    label = np.where(count == 0, "", np.where(frac >= 0.5, "stick", "slip"))
+    # Friction utilisation |f_T| / (mu f_N) of the bin means: ~0 in a stick zone, ~1 in a slip
+    # zone.  A bin sticks when most of its samples are in the sticking set and its mean friction
+    # uses less than half the cone (saturated bins whose points flicker in and out of the sticking
+    # set at step scale are slipping).
+    mu = np.array([p.mu_sliding for p in _drive_of(ds).pulleys])[pulley_index] if "drive_json" in ds.attrs else None
+    util = np.abs(mean(fT)) / np.maximum(mu * np.abs(mean(fN)), 1e-300) if mu else np.zeros(n_bins)
+    label = np.where(count == 0, "", np.where((frac >= 0.5) & (util < 0.5), "stick", "slip"))
     zones: list[list] = []
     for i, lab in enumerate(label):
         if not lab:
@@ -61,8 +67,13 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
         "f_N_mean_N_m": mean(fN).tolist(),
         "f_T_mean_N_m": mean(fT).tolist(),
         "gT_dot_mean_m_s": mean(gT).tolist(),
+        "friction_utilisation": util.tolist(),
         "zones": zones,
     }
+
+
+def _drive_of(ds):
+    return parse_drive(json.loads(ds.attrs["drive_json"]))
 
 
 def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> dict:
