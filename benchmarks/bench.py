@@ -1,0 +1,632 @@
+"""Benchmark of beltdrive's fast path (``make bench``).
+
+One invocation measures, on one core (BLAS and Numba limited to one thread):
+
+1. **Compilation**: the first-run compilation of every Numba kernel (in a subprocess with an empty
+   Numba cache), and the load from the cache that every later process pays instead.
+2. **Full run**: ``examples/cepon2009_steady.toml`` from 0 to 1.5 s with 40 elements, the median of
+   ``--full-runs`` runs (default 3) after a warm-up run; the integrator's wall time (compilation
+   and system set-up excluded, the set-up reported apart).  Its steady results are compared with
+   ``benchmarks/reference_summary.json``, a full run of the reference NumPy code
+   (``beltdrive run``, stored with its provenance; ``--reference-run`` redoes it, about an hour).
+3. **Cost per right-hand side and per step** at steady states of that run, split into element
+   forces (incl. the mass solve of Eq. 25), contact detection (kinematics of all points), LCP
+   assembly, LCP solution, contact forces (Eq. 40, generalised forces, their mass solve) and the
+   rest; each part timed by a compiled loop over the same evaluation, warm-start memory restored
+   before every repetition, averaged over 20 states 0.2 ms apart.
+4. **Reference**: the plain-NumPy reference (Q2 reduction, dense W^T M^-1 W, Lemke from scratch,
+   Python RK4) and the default Python path (constant compliance, warm start) on a short interval
+   from a steady state, against the fast path on the same interval; speed-up per step, and the
+   agreement of the end states.
+5. **Trajectory** (``--trajectory``, on by default): 0 - 0.05 s of the paper's drive by the fast
+   path and by the default Python path; the largest difference of the recorded quantities.
+6. **Scaling**: the same drive with 20, 40, 80 and 160 elements, each started from the steady
+   40-element state interpolated onto the finer mesh; the stable RK4 step measured from the
+   linearised system (:func:`beltdrive.stability.stable_step`, with contact) and the step used
+   (the stable step times the safety factor of the paper's example, 4e-6 s / stable step at 40);
+   cost per right-hand side and per simulated second over a short interval; the exponents fitted
+   from 40 to 160 elements.
+
+Writes ``benchmarks/results.json`` and prints Markdown tables.  ``--quick`` skips the full runs
+(steady state then from a 0.4 s run) and the trajectory.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import platform  # noqa: E402
+import statistics  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+import tomllib  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
+
+from beltdrive import kernels as K  # noqa: E402
+from beltdrive.contact import ContactModel  # noqa: E402
+from beltdrive.contact_fast import (  # noqa: E402
+    compile_fast,
+    integrate_fast,
+    lcp_problem,
+    nodal_state,
+    reduced_state,
+    simulate_fast,
+    warm_up,
+)
+from beltdrive.element import shape, shape_dx  # noqa: E402
+from beltdrive.integrate import rk4  # noqa: E402
+from beltdrive.model import load_drive, parse_drive  # noqa: E402
+from beltdrive.simulation import simulate  # noqa: E402
+from beltdrive.stability import stable_step  # noqa: E402
+from beltdrive.system import compile_drive  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLE = ROOT / "examples" / "cepon2009_steady.toml"
+REFERENCE = Path(__file__).resolve().parent / "reference_summary.json"
+RESULTS = Path(__file__).resolve().parent / "results.json"
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+# --------------------------------------------------------------------------- helpers
+def drive_with(elements: int | None = None, step: float | None = None, **contact):
+    data = tomllib.loads(EXAMPLE.read_text())
+    if elements is not None:
+        data["belt"]["elements"] = elements
+    if step is not None:
+        data["solver"]["step_s"] = step
+    data.setdefault("contact", {}).update(contact)
+    return parse_drive(data, name=data.get("name", "drive"))
+
+
+class _Capture:
+    """Sampler that keeps (t, y, warm-start memory) at every output time."""
+
+    def __init__(self, system):
+        self.system = system
+        self.states = []
+
+    def __call__(self, t, y):
+        c = self.system.contact
+        self.states.append((t, y.copy(), (c._memN.copy(), c._memH.copy(), c._memK.copy())))
+
+
+def set_memory(system, mem) -> None:
+    c = system.contact
+    c._memN[:], c._memH[:], c._memK[:] = mem
+
+
+def interpolate_state(src, y, dst) -> np.ndarray:
+    """A nodal state of ``src`` on the mesh of ``dst`` (same belt, other element count): positions,
+    slopes and their rates from src's cubic Hermite field at dst's nodes; pulleys unchanged."""
+    ms, md = src.mesh, dst.mesh
+    assert abs(ms.natural_length - md.natural_length) < 1e-12 * ms.natural_length
+    Ls = ms.element.L
+    X = np.arange(md.n_nodes) * md.element.L
+    j = np.minimum((X / Ls + 1e-12).astype(int), ms.n_elements - 1)
+    xi = X / Ls - j
+    S, dS = shape(xi, Ls), shape_dx(xi, Ls)
+    nqs = src.nq
+    out = []
+    for part in (y[:nqs], y[nqs:2 * nqs]):
+        E = (ms.T @ part).reshape(ms.n_elements, 4, 2)[j]
+        nodes = np.concatenate([np.einsum("na,nak->nk", S, E), np.einsum("na,nak->nk", dS, E)], axis=1)
+        out.append(nodes.ravel())
+    return np.concatenate(out + [y[2 * nqs:]])
+
+
+def fit_exponent(x, y) -> float:
+    return float(np.polyfit(np.log(np.asarray(x, float)), np.log(np.asarray(y, float)), 1)[0])
+
+
+# --------------------------------------------------------------------------- compiled timing loops
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _restore(mem, saved):
+    for a, b in zip(mem, saved):
+        a[:] = b
+
+
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _loop_rhs(N, t, y, belt, pul, kind, prof, con, mem, saved):
+    for _ in range(N):
+        _restore(mem, saved)
+        K.rhs_core(t, y, belt, pul, kind, prof, con, mem)
+
+
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _loop_belt(N, y, belt):
+    conn, dsdx, wL, EA, etaA, Kb, grav, Ls, first = belt
+    nq = 4 * conn.shape[0]
+    for _ in range(N):
+        E = K.gather_elements(y[:nq], conn)
+        Ed = K.gather_elements(y[nq:2 * nq], conn)
+        f = K.belt_forces(E, Ed, conn, dsdx, wL, EA, etaA, Kb, grav, nq)
+        K.mass_solve(Ls, first, f)
+
+
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _loop_kinematics(N, E, Ed, theta, om, con, pul):
+    elem, S4, always, first_pt, L = con[1], con[2], con[3], con[4], con[5]
+    for _ in range(N):
+        K.contact_kinematics(E, Ed, theta, om, elem, S4, always, first_pt, pul[0], pul[1], pul[2], L)
+
+
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _loop_assemble(N, kin, hE, h_pul, con, pul, mem):
+    idx, kk, gN, gN_dot, gT_dot, m, t, armN, armT, wN, wT = kin
+    for _ in range(N):
+        K.lcp_assemble(idx, kk, gN, gN_dot, gT_dot, m, t, armN, armT, wN, wT, hE, h_pul, con[1], con[2], con[6],
+                       pul[5], pul[6], pul[7], pul[8], con[7], con[8], con[9], con[10], con[11], mem[0], mem[1], mem[2],
+                       con[16], con[17])
+
+
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _loop_solve(N, Am, bs, guess, mx, ks, tol, dsc, geo, structured):
+    method = 0
+    for _ in range(N):
+        method, x, y, basis, nf, ye = K.lcp_warm(Am, bs, guess, mx, ks, tol, 8, dsc, geo, structured)
+        if method < 0:
+            As = K.full_scaled(Am, dsc, ks)
+            K.lemke(As, bs, np.ones(bs.shape[0]), 50 * (bs.shape[0] + 1), 1e-12, tol)
+    return method
+
+
+@njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older kernel
+def _loop_apply(N, x, y, ye, basis, dsc, n, pr, kin, belt, npul, mem, saved):
+    iS, iN, iH, impact, lamS, stick, sgn, mu, mu0 = pr
+    idx, kk, m, t, armN, armT, elem, S4 = kin
+    conn, Ls, first = belt
+    nq = 4 * conn.shape[0]
+    for _ in range(N):
+        _restore(mem, saved)
+        gen, btq, lamN, lamT, sets, resid = K.contact_apply(
+            x, y, ye, basis, dsc, n, iS, iN, iH, impact, lamS, stick, sgn, mu, mu0, idx, kk, m, t, armN, armT,
+            elem, S4, conn, nq, npul, mem[0], mem[1], mem[2], True)
+        K.mass_solve(Ls, first, gen)
+
+
+def _timed(fn, *args, reps=200, batches=5):
+    """Cost of one repetition [us]: processor time of this process (single-threaded), the best of
+    ``batches`` batches (the machine may be shared: the least disturbed batch is the closest to
+    the cost on an idle core)."""
+    fn(1, *args)
+    best = math.inf
+    for _ in range(batches):
+        t0 = time.process_time()
+        fn(reps, *args)
+        best = min(best, time.process_time() - t0)
+    return best / reps * 1e6
+
+
+def split_costs(system, states, reps=100) -> dict:
+    """Mean cost [us] of each part of one right-hand side over the given states."""
+    belt, pul, kind, prof, con, mem = system.kernel_args()
+    c = system.contact
+    nq, npul = system.nq, system.pulleys.n
+    parts = {k: [] for k in ("element_forces", "contact_detection", "lcp_assembly", "lcp_solution",
+                             "contact_forces", "total")}
+    sizes, nclosed = [], []
+    for t, y, saved in states:
+        set_memory(system, saved)
+        parts["total"].append(_timed(_loop_rhs, float(t), y, belt, pul, kind, prof, con, mem, saved, reps=reps))
+        set_memory(system, saved)
+        parts["element_forces"].append(_timed(_loop_belt, y, belt, reps=reps))
+        pr = lcp_problem(system, t, y)
+        theta = y[2 * nq:2 * nq + npul]
+        om, _, _ = K.prescribed(float(t), y[2 * nq + npul:], kind, prof)
+        E = K.gather_elements(y[:nq], belt[0])
+        Ed = K.gather_elements(y[nq:2 * nq], belt[0])
+        parts["contact_detection"].append(_timed(_loop_kinematics, E, Ed, theta, om, con, pul, reps=reps))
+        if pr is None:
+            for k in ("lcp_assembly", "lcp_solution", "contact_forces"):
+                parts[k].append(0.0)
+            continue
+        kin = tuple(pr[k] for k in ("idx", "pulley", "gN", "gN_dot", "gT_dot", "m", "t", "armN", "armT", "wN", "wT"))
+        hE = K.gather_elements(pr["h_belt"], belt[0])
+        parts["lcp_assembly"].append(_timed(_loop_assemble, kin, hE, pr["h_pul"], con, pul, mem, reps=reps))
+        nN, nH = len(pr["iN"]), len(pr["iH"])
+        args = (pr["Am"], pr["bs"], pr["guess"], pr["maxabs_As"], pr["ks"], float(c.check_tol), pr["dsc"], pr["geo"],
+                bool(system.structured_lcp))
+        parts["lcp_solution"].append(_timed(_loop_solve, *args, reps=reps))
+        method, x, yv, basis, _, ye = K.lcp_warm(*args[:6], 8, *args[6:])
+        if method < 0:
+            _, x, yv, _ = K.lemke(pr["As"], pr["bs"], np.ones(len(pr["bs"])), 50 * (len(pr["bs"]) + 1), 1e-12,
+                                  float(c.check_tol))
+            basis = K.repair_basis(x > 0, nN, nH)
+            ye = pr["As"] @ x + pr["bs"]
+        prt = tuple(pr[k] for k in ("iS", "iN", "iH", "impact", "lamS", "stick", "sgn", "mu", "mu0"))
+        kn = (pr["idx"], pr["pulley"], pr["m"], pr["t"], pr["armN"], pr["armT"], c.k_elem, c.k_S4)
+        parts["contact_forces"].append(_timed(_loop_apply, x, yv, ye, basis, pr["dsc"], len(pr["idx"]),
+                                              prt, kn, (belt[0], belt[7], belt[8]), npul, mem, saved, reps=reps))
+        sizes.append(len(pr["bs"]))
+        nclosed.append(len(pr["idx"]))
+    set_memory(system, states[-1][2])
+    out = {k: float(np.mean(v)) for k, v in parts.items()}
+    out["other"] = out["total"] - sum(out[k] for k in parts if k != "total")
+    return out, {"mean_lcp_size": float(np.mean(sizes)) if sizes else 0.0,
+                 "mean_closed_points": float(np.mean(nclosed)) if nclosed else 0.0}
+
+
+# --------------------------------------------------------------------------- sections
+def compile_times() -> dict:
+    """Cold compilation (empty Numba cache) and cached load, each in a fresh process."""
+    code = ("import time; t0 = time.perf_counter();"
+            "from beltdrive.contact_fast import compile_fast, warm_up; from beltdrive.model import load_drive;"
+            f"s = compile_fast(load_drive({str(EXAMPLE)!r})); t1 = time.perf_counter(); w = warm_up(s);"
+            "print(w, t1 - t0)")
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for key in ("compile_s", "cache_load_s"):
+            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+            w, setup = map(float, r.stdout.split())
+            out[key] = w
+            out["import_and_setup_s"] = setup
+    return out
+
+
+def full_runs(n_runs: int, t_end: float | None = None) -> dict:
+    drive = load_drive(EXAMPLE)
+    t_build = time.perf_counter()
+    system = compile_fast(drive)
+    build_s = time.perf_counter() - t_build
+    warm_s = warm_up(system)
+    simulate_fast(drive, system=system, progress=False, t_end=0.01)  # warm-up run
+    walls, cpus, outcome = [], [], None
+    for i in range(n_runs):
+        sysm = compile_fast(drive)
+        c0 = time.process_time()
+        out = simulate_fast(drive, system=sysm, progress=False, t_end=t_end)
+        cpus.append(time.process_time() - c0)
+        walls.append(out.integration.wall_time_s)
+        log(f"  full run {i + 1}/{n_runs}: {walls[-1]:.1f} s wall, {cpus[-1]:.1f} s processor, "
+            f"status {out.summary['status']}, load {os.getloadavg()[0]:.2f}")
+        if outcome is None:
+            outcome = out
+    s = outcome.summary
+    return {
+        "elements": drive.belt.elements,
+        "t_end_s": s["t_end_s"],
+        "step_s": drive.solver.step_s,
+        "steps": s["performance"]["steps"],
+        "rhs_evaluations": s["performance"]["rhs_evaluations"],
+        "median_wall_s": statistics.median(walls),
+        "walls_s": walls,
+        "median_cpu_s": statistics.median(cpus),
+        "cpus_s": cpus,
+        "compile_s": warm_s,
+        "system_setup_s": build_s,
+        "status": s["status"],
+        "contact": s["contact"],
+        "summary": s,
+    }, outcome
+
+
+def steady_results(summary: dict) -> dict:
+    out = {}
+    for name, p in summary["pulleys"].items():
+        out[f"omega_mean_{name}_rad_s"] = p["omega_mean_rad_s"]
+        out[f"torque_mean_{name}_Nm"] = p["torque_mean_Nm"]
+    for sp in summary.get("spans", []):
+        out[f"tension_{sp['from']}_{sp['to']}_N"] = sp["tension_mean_N"]
+    if "speed_loss_rad_s" in summary:
+        out["speed_loss_rad_s"] = summary["speed_loss_rad_s"]
+    return out
+
+
+def compare_with_reference(summary: dict) -> dict | None:
+    if not REFERENCE.exists():
+        return None
+    ref = json.loads(REFERENCE.read_text())
+    a, b = steady_results(summary), steady_results(ref["summary"])
+    rows = {}
+    for k in b:
+        if a.get(k) is None or b[k] is None:
+            continue
+        rows[k] = {"fast": a[k], "reference": b[k], "rel_diff": abs(a[k] - b[k]) / max(abs(b[k]), 1e-300)}
+    worst = max(v["rel_diff"] for v in rows.values()) if rows else None
+    return {"reference": {k: ref[k] for k in ref if k != "summary"}, "quantities": rows, "max_rel_diff": worst,
+            "within_0.1_percent": bool(worst is not None and worst <= 1e-3)}
+
+
+def steady_states(system, t0, y0, mem0, n_states=20, every=50) -> list:
+    set_memory(system, mem0)
+    cap = _Capture(system)
+    h = system.drive.solver.step_s
+    integrate_fast(system, y0, t0 + n_states * every * h, h, every, cap, t0=t0)
+    return cap.states[1:]
+
+
+def per_step(system, t0, y0, mem0, steps=5000) -> dict:
+    set_memory(system, mem0)
+    system.counters["rhs"] = 0
+    system.contact.reset_counters()
+    h = system.drive.solver.step_s
+    c0 = time.process_time()
+    res = integrate_fast(system, y0, t0 + steps * h, h, 10 ** 9, lambda t, y: None, t0=t0)
+    cpu = time.process_time() - c0
+    n_rhs = system.counters["rhs"]
+    return {"steps": res.steps, "wall_s": res.wall_time_s, "us_per_step": res.wall_time_s / res.steps * 1e6,
+            "us_per_rhs": res.wall_time_s / n_rhs * 1e6, "cpu_us_per_step": cpu / res.steps * 1e6,
+            "cpu_us_per_rhs": cpu / n_rhs * 1e6, "lemke_calls": system.contact.counters["lemke_calls"],
+            "lcp_solves": system.contact.counters["lcp_solves"]}
+
+
+def reference_comparison(fast, t0, y0, mem0, steps_ref: int, steps_py: int) -> dict:
+    """The reference paths against the fast path on the same steps from a steady state."""
+    drive = fast.drive
+    h = drive.solver.step_s
+    out = {}
+    ref = compile_drive(drive)
+    dense = ContactModel(ref, method="dense")
+    dense.solver = "lemke"
+    ref.contact = dense
+    y_ref0 = reduced_state(ref, fast, y0)
+    c0 = time.process_time()
+    r = rk4(ref.rhs, y_ref0, t0 + steps_ref * h, h, 10 ** 9, lambda t, y: None, t0=t0)
+    out["reference_dense_lemke"] = {"steps": r.steps, "us_per_step": r.wall_time_s / r.steps * 1e6,
+                                    "cpu_us_per_step": (time.process_time() - c0) / r.steps * 1e6}
+    py = compile_drive(drive)
+    set_memory(py, mem0)
+    c0 = time.process_time()
+    r_py = rk4(py.rhs, y_ref0, t0 + steps_py * h, h, 10 ** 9, lambda t, y: None, t0=t0)
+    out["python_warm"] = {"steps": r_py.steps, "us_per_step": r_py.wall_time_s / r_py.steps * 1e6,
+                          "cpu_us_per_step": (time.process_time() - c0) / r_py.steps * 1e6}
+    set_memory(fast, mem0)
+    r_f = integrate_fast(fast, y0, t0 + steps_ref * h, h, 10 ** 9, lambda t, y: None, t0=t0)
+    y_f_ref = reduced_state(ref, fast, r_f.y)
+    fs = per_step(fast, t0, y0, mem0, steps=max(steps_py, 2000))
+    out["fast"] = {"steps": fs["steps"], "us_per_step": fs["us_per_step"], "cpu_us_per_step": fs["cpu_us_per_step"]}
+    out["end_state_rel_diff_vs_reference"] = float(np.abs(y_f_ref - r.y).max() / np.abs(r.y).max())
+    out["speedup_vs_reference"] = out["reference_dense_lemke"]["us_per_step"] / fs["us_per_step"]
+    out["speedup_vs_python_warm"] = out["python_warm"]["us_per_step"] / fs["us_per_step"]
+    out["cpu_speedup_vs_reference"] = out["reference_dense_lemke"]["cpu_us_per_step"] / fs["cpu_us_per_step"]
+    set_memory(fast, mem0)
+    return out
+
+
+def trajectory_check(t_end=0.05) -> dict:
+    drive = load_drive(EXAMPLE)
+    fast = simulate_fast(drive, progress=False, t_end=t_end)
+    ref = simulate(drive, progress=False, t_end=t_end)
+    out = {"t_end_s": t_end, "fast_wall_s": fast.integration.wall_time_s, "python_wall_s": ref.integration.wall_time_s}
+    diffs = {}
+    for key in ("theta_rad", "omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "span_tension_N", "axial_force_N"):
+        a, b = np.stack(fast.recorder.data[key]), np.stack(ref.recorder.data[key])
+        diffs[key] = float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
+    out["max_rel_diff"] = diffs
+    y = reduced_state(ref.system, fast.system, fast.integration.y)
+    out["end_state_rel_diff"] = float(np.abs(y - ref.integration.y).max() / np.abs(ref.integration.y).max())
+    out["lcp_failures"] = [fast.summary["contact"]["lcp_failures"], ref.summary["contact"]["lcp_failures"]]
+    return out
+
+
+def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed_steps=300) -> dict:
+    rows = []
+    stable = {}
+    for n in elements:
+        drive = drive_with(elements=n)
+        sysm = compile_fast(drive)
+        y = interpolate_state(src, y_src, sysm)
+        c = sysm.contact
+        saved = c.snapshot()
+        st = stable_step(sysm, t_src, y)
+        c.restore(saved)
+        stable[n] = st["step_s"]
+        log(f"  {n} elements: stable step {st['step_s']:.3g} s")
+    factor = src.drive.solver.step_s / stable[40] if 40 in stable else 0.5
+    for n in elements:
+        h = factor * stable[n]
+        drive = drive_with(elements=n, step=h)
+        sysm = compile_fast(drive)
+        y = interpolate_state(src, y_src, sysm)
+        r0 = integrate_fast(sysm, y, t_src + warm_steps * h, h, 10 ** 9, lambda t, y: None, t0=t_src)
+        sysm.counters["rhs"] = 0
+        sysm.contact.reset_counters()
+        t1 = t_src + warm_steps * h
+        c0 = time.process_time()
+        r = integrate_fast(sysm, r0.y, t1 + timed_steps * h, h, 10 ** 9, lambda t, y: None, t0=t1)
+        cpu = time.process_time() - c0
+        n_rhs = sysm.counters["rhs"]
+        lemke_calls = sysm.contact.counters["lemke_calls"]
+        pr = lcp_problem(sysm, r.t, r.y)
+        # typical evaluation: the split at 5 states of the run (warm-start memory as the run had it)
+        c = sysm.contact
+        states = steady_states(sysm, r.t, r.y, (c._memN.copy(), c._memH.copy(), c._memK.copy()), n_states=5,
+                               every=20)
+        parts, _ = split_costs(sysm, states, reps=max(5, int(2000 / n)))
+        rows.append({
+            "elements": n,
+            "stable_step_s": stable[n],
+            "step_s": h,
+            "us_per_rhs": r.wall_time_s / n_rhs * 1e6,
+            "us_per_step": r.wall_time_s / r.steps * 1e6,
+            "wall_per_simulated_s": r.wall_time_s / (r.steps * h),
+            "cpu_us_per_rhs": cpu / n_rhs * 1e6,
+            "cpu_per_simulated_s": cpu / (r.steps * h),
+            "status": r.status,
+            "lcp_size": int(len(pr["bs"])) if pr else 0,
+            "closed_points": int(len(pr["idx"])) if pr else 0,
+            "lemke_calls": lemke_calls,
+            "typical_us_per_rhs": parts["total"],
+            "parts_us": parts,
+        })
+        log(f"  {n} elements: step {h:.3g} s, {rows[-1]['us_per_rhs']:.1f} us/rhs, "
+            f"{rows[-1]['wall_per_simulated_s']:.3g} s per simulated s, LCP size {rows[-1]['lcp_size']}")
+    sel = [r for r in rows if r["elements"] >= 40]
+    return {
+        "rows": rows,
+        "safety_factor": factor,
+        "rhs_exponent": fit_exponent([r["elements"] for r in sel], [r["us_per_rhs"] for r in sel]),
+        "simulated_s_exponent": fit_exponent([r["elements"] for r in sel], [r["wall_per_simulated_s"] for r in sel]),
+        "step_exponent": fit_exponent([r["elements"] for r in sel], [r["step_s"] for r in sel]),
+        "cpu_rhs_exponent": fit_exponent([r["elements"] for r in sel], [r["cpu_us_per_rhs"] for r in sel]),
+        "cpu_simulated_s_exponent": fit_exponent([r["elements"] for r in sel],
+                                                 [r["cpu_per_simulated_s"] for r in sel]),
+        "typical_rhs_exponent": fit_exponent([r["elements"] for r in sel], [r["typical_us_per_rhs"] for r in sel]),
+    }
+
+
+def reference_run() -> None:
+    """The full 1.5 s run of the reference NumPy code (hours on a slow machine): the steady
+    results the fast path is compared with."""
+    drive = load_drive(EXAMPLE)
+    import subprocess as sp
+
+    commit = sp.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    dirty = sp.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True,
+                   text=True).stdout.strip()
+    if dirty:
+        commit += " (modified: " + ", ".join(line.split()[-1] for line in dirty.splitlines()) + ")"
+    out = simulate(drive, progress=False)
+    REFERENCE.write_text(json.dumps({"code": "beltdrive.simulation.simulate (reference NumPy path)",
+                                     "commit": commit, "date": time.strftime("%Y-%m-%d %H:%M"),
+                                     "machine": platform.processor() or platform.machine(),
+                                     "wall_time_s": out.integration.wall_time_s, "summary": out.summary},
+                                    indent=1) + "\n")
+
+
+# --------------------------------------------------------------------------- report
+def markdown(res: dict) -> str:
+    L = []
+    fr = res.get("full_run")
+    L.append("| quantity | value |")
+    L.append("|---|---|")
+    if fr:
+        L.append(f"| full run, {fr['elements']} elements, 0-{fr['t_end_s']:g} s ({fr['steps']} steps), median of "
+                 f"{len(fr['walls_s'])} | {fr['median_wall_s']:.1f} s wall ({fr['median_cpu_s']:.1f} s processor) |")
+        L.append(f"| LCP failures / Lemke calls in the full run | {fr['contact']['lcp_failures']} / "
+                 f"{fr['contact']['lemke_calls']} |")
+    c = res["compile"]
+    L.append(f"| first-run compilation (empty cache) | {c['compile_s']:.1f} s |")
+    L.append(f"| load from the cache (every later process) | {c['cache_load_s']:.2f} s |")
+    ps = res["per_step"]
+    L.append(f"| cost per step / per right-hand side (steady state, wall) | {ps['us_per_step']:.0f} us / "
+             f"{ps['us_per_rhs']:.1f} us |")
+    L.append(f"| the same, processor time | {ps['cpu_us_per_step']:.0f} us / {ps['cpu_us_per_rhs']:.1f} us |")
+    rc = res["reference"]
+    L.append(f"| reference (dense, Lemke, NumPy) per step | {rc['reference_dense_lemke']['us_per_step']:.0f} us |")
+    L.append(f"| Python warm-start path per step | {rc['python_warm']['us_per_step']:.0f} us |")
+    L.append(f"| speed-up vs reference / vs Python warm path | {res['speedup_vs_reference']:.0f}x / "
+             f"{rc['speedup_vs_python_warm']:.0f}x |")
+    if res.get("steady_vs_reference"):
+        s = res["steady_vs_reference"]
+        L.append(f"| steady results vs reference full run, max relative difference | {s['max_rel_diff']:.2e} |")
+    if res.get("trajectory"):
+        tr = res["trajectory"]
+        L.append(f"| 0-{tr['t_end_s']:g} s trajectory vs Python path, max relative difference | "
+                 f"{max(tr['max_rel_diff'].values()):.2e} |")
+    L.append("")
+    L.append("| part of one right-hand side (steady state, processor time, best of 5) | us |")
+    L.append("|---|---|")
+    for k, v in res["per_rhs_us"].items():
+        L.append(f"| {k.replace('_', ' ')} | {v:.1f} |")
+    L.append("")
+    L.append("| elements | stable step [s] | step used [s] | LCP size | us per rhs, mean (wall / processor) | "
+             "Lemke calls in the interval | us per rhs, typical | s per simulated s (wall / processor) |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    for r in res["scaling"]:
+        L.append(f"| {r['elements']} | {r['stable_step_s']:.3g} | {r['step_s']:.3g} | {r['lcp_size']} | "
+                 f"{r['us_per_rhs']:.1f} / {r['cpu_us_per_rhs']:.1f} | {r['lemke_calls']} | "
+                 f"{r['typical_us_per_rhs']:.1f} | {r['wall_per_simulated_s']:.3g} / {r['cpu_per_simulated_s']:.3g} |")
+    L.append("")
+    L.append(f"Exponents (fit over 40, 80, 160 elements), wall / processor time: cost per rhs "
+             f"{res['rhs_scaling_exponent']:.2f} / {res['cpu_rhs_scaling_exponent']:.2f}, step "
+             f"{res['step_scaling_exponent']:.2f}, cost per simulated second "
+             f"{res['simulated_s_scaling_exponent']:.2f} / {res['cpu_simulated_s_scaling_exponent']:.2f}; "
+             f"cost of a typical rhs (no Lemke fallback) {res['typical_rhs_scaling_exponent']:.2f}.")
+    return "\n".join(L)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--full-runs", type=int, default=3, help="timed full runs (median); 0 skips them")
+    ap.add_argument("--quick", action="store_true", help="no full runs and no trajectory check")
+    ap.add_argument("--no-trajectory", action="store_true", help="skip the 0.05 s trajectory check")
+    ap.add_argument("--reference-steps", type=int, default=10, help="steps of the dense-Lemke reference")
+    ap.add_argument("--reference-run", action="store_true",
+                    help="redo the full reference run into benchmarks/reference_summary.json and stop")
+    ap.add_argument("--compare-only", action="store_true",
+                    help="recompare the full run in --out with benchmarks/reference_summary.json and reprint")
+    ap.add_argument("--out", type=Path, default=RESULTS)
+    args = ap.parse_args(argv)
+    if args.reference_run:
+        reference_run()
+        return 0
+    if args.compare_only:
+        res = json.loads(args.out.read_text())
+        res["steady_vs_reference"] = compare_with_reference(res["full_run"]["summary"])
+        args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
+        print(markdown(res))
+        return 0
+    if args.quick:
+        args.full_runs = 0
+        args.no_trajectory = True
+    res = {"machine": {"processor": platform.processor() or platform.machine(), "python": platform.python_version(),
+                       "numpy": np.__version__, "cpus": os.cpu_count(), "threads": 1,
+                       "load_average_at_start": os.getloadavg()[0]},
+           "date": time.strftime("%Y-%m-%d %H:%M")}
+    log("compilation ...")
+    res["compile"] = compile_times()
+    drive = load_drive(EXAMPLE)
+    if args.full_runs > 0:
+        log("full runs ...")
+        res["full_run"], outcome = full_runs(args.full_runs)
+        res["full_run"]["main_process_load_s"] = res["full_run"]["compile_s"]
+        res["full_run"]["compile_s"] = res["compile"]["compile_s"]
+        res["full_run"]["cache_load_s"] = res["compile"]["cache_load_s"]
+        res["steady_vs_reference"] = compare_with_reference(outcome.summary)
+        fast = outcome.system
+        t_s, y_s = outcome.integration.t, outcome.integration.y
+    else:
+        log("run to a steady state (0.4 s) ...")
+        fast = compile_fast(drive)
+        warm_up(fast)
+        out = simulate_fast(drive, system=fast, progress=False, t_end=0.4)
+        t_s, y_s = out.integration.t, out.integration.y
+    c = fast.contact
+    mem_s = (c._memN.copy(), c._memH.copy(), c._memK.copy())
+    # shift the time base: the sampled states continue from the steady state
+    log("cost per part ...")
+    states = steady_states(fast, t_s, y_s, mem_s)
+    res["per_rhs_us"], res["per_rhs_context"] = split_costs(fast, states)
+    log("cost per step ...")
+    res["per_step"] = per_step(fast, t_s, y_s, mem_s)
+    log("reference paths ...")
+    res["reference"] = reference_comparison(fast, t_s, y_s, mem_s, args.reference_steps, 100)
+    res["speedup_vs_reference"] = res["reference"]["speedup_vs_reference"]
+    if not args.no_trajectory:
+        log("trajectory 0-0.05 s against the Python path ...")
+        res["trajectory"] = trajectory_check()
+    log("scaling ...")
+    sc = scaling(fast, y_s, t_s)
+    res["scaling"] = sc["rows"]
+    res["scaling_safety_factor"] = sc["safety_factor"]
+    res["rhs_scaling_exponent"] = sc["rhs_exponent"]
+    res["simulated_s_scaling_exponent"] = sc["simulated_s_exponent"]
+    res["step_scaling_exponent"] = sc["step_exponent"]
+    res["cpu_rhs_scaling_exponent"] = sc["cpu_rhs_exponent"]
+    res["cpu_simulated_s_scaling_exponent"] = sc["cpu_simulated_s_exponent"]
+    res["typical_rhs_scaling_exponent"] = sc["typical_rhs_exponent"]
+    res["machine"]["load_average_at_end"] = os.getloadavg()[0]
+    args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
+    print(markdown(res))
+    log(f"written {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
