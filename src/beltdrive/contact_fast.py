@@ -45,8 +45,8 @@ from . import kernels as K
 from .contact import ContactModel
 from .integrate import IntegrationResult, SimulationError
 from .model import Drive
-from .results import Recorder, write_results
-from .simulation import RunOutcome, make_summary
+
+from .simulation import RunOutcome, simulate
 from .system import KIND_SPEED, CompiledSystem, compile_drive
 
 __all__ = ["FastContactModel", "FastSystem", "compile_fast", "simulate_fast", "integrate_fast", "warm_up",
@@ -377,23 +377,7 @@ def simulate_fast(drive: Drive, out_dir=None, progress: bool | None = None, syst
                   t_end: float | None = None) -> RunOutcome:
     """:func:`beltdrive.simulation.simulate` on the fast path (same samples, summary and files)."""
     sysm = system if system is not None else compile_fast(drive)
-    sol = drive.solver
-    t_end = sol.t_end_s if t_end is None else t_end
-    step = sol.step_s
-    out_dt = sol.output_interval_s if sol.output_interval_s is not None else max(step, t_end / 500.0)
-    every = max(1, int(round(out_dt / step)))
-    rec = Recorder(sysm, points_per_element=drive.output.belt_points_per_element,
-                   record_nodes=drive.output.nodes)
-    sysm.counters["rhs"] = 0
-    if sysm.contact is not None:
-        sysm.contact.reset_counters()
-    res = integrate_fast(sysm, sysm.y0, t_end, step, every, rec,
-                         progress=sol.progress if progress is None else progress)
-    summary = make_summary(sysm, rec, res, t_end)
-    outcome = RunOutcome(system=sysm, recorder=rec, integration=res, summary=summary)
-    if out_dir is not None:
-        write_results(out_dir, outcome.dataset(), summary)
-    return outcome
+    return simulate(drive, out_dir=out_dir, progress=progress, system=sysm, t_end=t_end)
 
 
 def warm_up(system: FastSystem) -> float:

@@ -62,8 +62,13 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     sysm.counters["rhs"] = 0
     if sysm.contact is not None:
         sysm.contact.reset_counters()
-    res = rk4(sysm.rhs, sysm.y0, t_end, step, every, rec,
-              progress=sol.progress if progress is None else progress)
+    show = sol.progress if progress is None else progress
+    # A system may bring its own integrator with rk4's arguments (the compiled fast path does).
+    integrate = getattr(sysm, "integrate", None)
+    if integrate is not None:
+        res = integrate(sysm.y0, t_end, step, every, rec, progress=show)
+    else:
+        res = rk4(sysm.rhs, sysm.y0, t_end, step, every, rec, progress=show)
     summary = make_summary(sysm, rec, res, t_end)
     outcome = RunOutcome(system=sysm, recorder=rec, integration=res, summary=summary)
     if out_dir is not None:
