@@ -45,7 +45,6 @@ from . import kernels as K
 from .contact import ContactModel
 from .integrate import IntegrationResult, SimulationError
 from .model import Drive
-
 from .simulation import RunOutcome, simulate
 from .system import KIND_SPEED, CompiledSystem, compile_drive
 
