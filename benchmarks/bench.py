@@ -177,7 +177,7 @@ def _loop_assemble(N, kin, hE, h_pul, con, pul, mem):
 def _loop_solve(N, Am, bs, guess, mx, ks, tol, dsc, geo, structured):
     method = 0
     for _ in range(N):
-        method, x, y, basis, nf, ye = K.lcp_warm(Am, bs, guess, mx, ks, tol, 8, dsc, geo, structured)
+        method, x, y, basis, nf, ye = K.lcp_warm(Am, bs, guess, mx, ks, tol, 8, 40, dsc, geo, structured)
         if method < 0:
             As = K.full_scaled(Am, dsc, ks)
             K.lemke(As, bs, np.ones(bs.shape[0]), 50 * (bs.shape[0] + 1), 1e-12, tol)
@@ -241,7 +241,7 @@ def split_costs(system, states, reps=100) -> dict:
         args = (pr["Am"], pr["bs"], pr["guess"], pr["maxabs_As"], pr["ks"], float(c.check_tol), pr["dsc"], pr["geo"],
                 bool(system.structured_lcp))
         parts["lcp_solution"].append(_timed(_loop_solve, *args, reps=reps))
-        method, x, yv, basis, _, ye = K.lcp_warm(*args[:6], 8, *args[6:])
+        method, x, yv, basis, _, ye = K.lcp_warm(*args[:6], 8, 40, *args[6:])
         if method < 0:
             _, x, yv, _ = K.lemke(pr["As"], pr["bs"], np.ones(len(pr["bs"])), 50 * (len(pr["bs"]) + 1), 1e-12,
                                   float(c.check_tol))

@@ -220,7 +220,7 @@ def test_lcp_solutions_match_lemke(paper):
         assert st == K.LEMKE_SOLVED
         assert np.abs(x - res.x).max() / scale < 1e-9
         for structured in (False, True):
-            method, xw, yw, basis, _, _ = K.lcp_warm(pr["Am"], bs, guess, pr["maxabs_As"], pr["ks"], tol, 8,
+            method, xw, yw, basis, _, _ = K.lcp_warm(pr["Am"], bs, guess, pr["maxabs_As"], pr["ks"], tol, 8, 40,
                                                      pr["dsc"], pr["geo"], structured)
             if method < 0:  # the warm start may legitimately give up; then Lemke is used
                 continue
@@ -228,6 +228,43 @@ def test_lcp_solutions_match_lemke(paper):
             assert check_solution(As, bs, xw, yw, tol)[0]
         ok, *_ = K.check_solution(As, bs, res.x, res.y, tol)
         assert ok == check_solution(As, bs, res.x, res.y, tol)[0]
+
+
+def test_warm_start_stages_match_reference(paper):
+    """The kernel's warm start takes the reference's path (solve_warm with the contact model's
+    repair and friction pairs): the same method, basis and number of factorisations, x to
+    round-off; from wrong guesses, with and without block pivoting (without it the local
+    search does the work)."""
+    from beltdrive.contact import _friction_pair, _repair
+
+    drive, fast, ref, t, y = paper
+    rng = np.random.default_rng(6)
+    tol = fast.contact.check_tol
+    names = {0: "guess", 1: "pivoting", 2: "search", -1: "lemke"}
+    seen = set()
+    for k in range(4):
+        z = y if k == 0 else _perturbed(fast, y, rng)
+        pr = lcp_problem(fast, t, z)
+        As, bs = pr["As"], pr["bs"]
+        nN, nH = len(pr["iN"]), len(pr["iH"])
+        for flips in (0, 1, 3):
+            guess = pr["guess"].copy()
+            if flips:
+                guess[rng.choice(len(guess), size=flips, replace=False)] ^= True
+            for rounds in (8, 0):
+                w = solve_warm(As, bs, guess, max_pivot_rounds=rounds, check_tol=tol,
+                               repair=lambda bb: _repair(bb, nN, nH), partners=lambda i: _friction_pair(i, nN, nH))
+                for structured in (False, True):
+                    method, xw, yw, basis, nfact, _ = K.lcp_warm(pr["Am"], bs, guess, pr["maxabs_As"], pr["ks"], tol,
+                                                                 rounds, 40, pr["dsc"], pr["geo"], structured)
+                    assert names[method] == w.method
+                    assert nfact == w.factorisations
+                    if method >= 0:
+                        np.testing.assert_array_equal(basis, w.basis)
+                        assert np.abs(xw - w.result.x).max() / (1.0 + np.abs(w.result.x).max()) < 1e-9
+                        assert check_solution(As, bs, xw, yw, tol)[0]
+                seen.add(w.method)
+    assert {"guess", "search"} <= seen
 
 
 def test_structured_basis_solve_matches_dense_solve(paper):

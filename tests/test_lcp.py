@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from beltdrive.lcp import LCPResult, check_solution, lemke
+from beltdrive.lcp import LCPResult, check_solution, lemke, solve_warm
 
 BRUTE_TOL = 1e-9
 X_RTOL = 1e-9
@@ -327,6 +327,82 @@ def test_friction_block_lcp() -> None:
             assert rel_err(res.x, sols[0]) <= X_RTOL
             compared += 1
     assert compared > 30
+
+
+# --------------------------------------------------------------------------
+# warm start: guess, block principal pivoting, local search, Lemke
+# --------------------------------------------------------------------------
+
+
+def test_warm_start_stages_find_the_unique_solution() -> None:
+    """On P-matrix problems (one solution) every stage of solve_warm ends at Lemke's solution:
+    the right guess in one solve, a guess with one or two wrong entries by pivoting, and, with
+    the pivoting switched off, by the local search alone (it only exchanges infeasible indices,
+    so it is not complete: Lemke's algorithm remains the last resort)."""
+    rng = np.random.default_rng(11)
+    methods = {0: {}, 8: {}}
+    for k in range(40):
+        n = 12
+        A = p_matrix(rng, n, "spd" if k % 2 else "diagdom")
+        b = rng.standard_normal(n)
+        ref = lemke(A, b)
+        assert ref.ok
+        true_basis = ref.x > 0
+        w = solve_warm(A, b, true_basis)
+        assert w.method == "guess" and w.factorisations == 1
+        assert rel_err(w.result.x, ref.x) <= X_RTOL
+        wrong = true_basis.copy()
+        flip = rng.choice(n, size=1 + k % 2, replace=False)
+        wrong[flip] = ~wrong[flip]
+        for rounds in (8, 0):
+            w = solve_warm(A, b, wrong, max_pivot_rounds=rounds)
+            assert w.result.ok and rel_err(w.result.x, ref.x) <= X_RTOL
+            if w.method != "lemke":
+                np.testing.assert_array_equal(w.basis, true_basis)
+            methods[rounds][w.method] = methods[rounds].get(w.method, 0) + 1
+            if rounds == 0:
+                assert w.method in ("search", "lemke")
+    assert methods[8].get("pivoting", 0) >= 36  # measured: 40 of 40
+    assert methods[0].get("search", 0) >= 36  # measured: 40 of 40
+
+
+def test_local_search_budget_and_lemke_fallback() -> None:
+    """Without pivoting rounds and search solves the warm start falls back to Lemke's algorithm;
+    with a budget of one solve a guess two exchanges away is not reached either."""
+    rng = np.random.default_rng(12)
+    A = p_matrix(rng, 10, "spd")
+    b = rng.standard_normal(10)
+    ref = lemke(A, b)
+    wrong = ref.x > 0
+    wrong[:2] = ~wrong[:2]
+    w = solve_warm(A, b, wrong, max_pivot_rounds=0, max_search_solves=0)
+    assert w.method == "lemke" and rel_err(w.result.x, ref.x) <= X_RTOL
+    w = solve_warm(A, b, wrong, max_pivot_rounds=0, max_search_solves=1)
+    assert w.method == "lemke"
+    w = solve_warm(A, b, wrong, max_pivot_rounds=0, max_search_solves=40)
+    assert w.method == "search" and rel_err(w.result.x, ref.x) <= X_RTOL
+
+
+def test_local_search_partner_moves_on_friction_lcps() -> None:
+    """Friction-like (non-symmetric, not P) problems: the local search, with the friction pair
+    as a partner move, returns a checked solution or hands over to Lemke; never a wrong one."""
+    rng = np.random.default_rng(13)
+    searched = 0
+    for _ in range(60):
+        m = int(rng.integers(2, 4))
+        A, b = friction_lcp(rng, m)
+        ref = lemke(A, b)
+        if not ref.ok:
+            continue
+        guess = ref.x > 0
+        guess[rng.integers(0, 3 * m)] ^= True
+        w = solve_warm(A, b, guess, max_pivot_rounds=0,
+                       partners=lambda i: (m + (i - m) % m, 2 * m + (i - m) % m) if i >= m else None)
+        assert w.result.ok
+        ok, *_ = check_solution(A, b, w.result.x, w.result.y)
+        assert ok
+        searched += w.method == "search"
+    assert searched > 20
 
 
 # --------------------------------------------------------------------------

@@ -412,7 +412,8 @@ class ContactModel:
         bs = dsc * b
         if self.solver == "warm":
             guess = np.concatenate([self._memN[idx[iN]], self._memH[idx[iH]], self._memK[idx[iH]]])
-            w = solve_warm(As, bs, guess, check_tol=self.check_tol, repair=lambda bb: _repair(bb, nN, nH))
+            w = solve_warm(As, bs, guess, check_tol=self.check_tol, repair=lambda bb: _repair(bb, nN, nH),
+                           partners=lambda i: _friction_pair(i, nN, nH))
             res = w.result
             self.counters["lemke_calls"] += w.method == "lemke"
         else:
@@ -543,6 +544,16 @@ class ContactModel:
                 if om is not None:
                     out["speed_loss_rad_s"] = float(om[a] * pul.radius[a] / pul.radius[b] - om[b])
         return out
+
+
+def _friction_pair(i: int, nN: int, nH: int) -> tuple[int, int] | None:
+    """The friction variables (lambda_H01, kappa_2) of the possibly sticking point whose
+    variable is ``i`` (None for a normal force): the local search of
+    :func:`beltdrive.lcp.solve_warm` also exchanges them together (stick <-> slip)."""
+    if i < nN:
+        return None
+    r = (i - nN) % nH
+    return nN + r, nN + nH + r
 
 
 def _repair(basis: np.ndarray, nN: int, nH: int) -> np.ndarray:

@@ -1105,14 +1105,71 @@ def _basis_solution(Am, bs, basis, dsc, ks, geo, structured):
 
 
 @njit(**_JIT)
-def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, dsc, geo, structured):
+def _infeasible(basis, x, y, tol, mb, maxabs_A, bad):
+    """:func:`beltdrive.lcp._infeasible` into ``bad``; returns the number of infeasible indices."""
+    sx = max(1.0, _maxabs(x))
+    scale = 1.0 + mb + maxabs_A * sx
+    nbad = 0
+    for i in range(x.shape[0]):
+        if basis[i]:
+            bi = x[i] < -tol * sx
+        else:
+            bi = y[i] < -tol * scale
+        bad[i] = bi
+        if bi:
+            nbad += 1
+    return nbad
+
+
+@njit(**_JIT)
+def _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A):
+    """:func:`beltdrive.lcp._accept` for a sign-feasible basis solution: clips x (in place) and
+    fills y; returns ``(ok, y_exact)``."""
+    n = x.shape[0]
+    finite = True
+    clipped = False
+    for i in range(n):
+        if not np.isfinite(x[i]):
+            finite = False
+        if x[i] < 0.0:
+            x[i] = 0.0
+            clipped = True
+    if not finite:
+        return False, y_full
+    # A x + b at the clipped x (the same product as y_full when nothing was clipped)
+    y_exact = scaled_matvec(Am, x, bs, dsc, ks) if clipped else y_full
+    # check_solution(As, bs, x, max(y_exact, 0), tol)
+    sx = max(1.0, _maxabs(x))
+    scale = 1.0 + mb + maxabs_A * sx
+    xmin = np.inf
+    ymin = np.inf
+    comp = 0.0
+    res = 0.0
+    for i in range(n):
+        yi = max(y_exact[i], 0.0)
+        if not np.isfinite(yi):
+            finite = False
+        y[i] = yi
+        xmin = min(xmin, x[i])
+        ymin = min(ymin, yi)
+        comp = max(comp, abs(x[i] * yi))
+        res = max(res, abs(yi - y_exact[i]))
+    viol = max(0.0, max(-xmin / sx, -ymin / scale))
+    ok = finite and viol <= tol and comp / (sx * scale) <= tol and res / scale <= tol
+    return ok, y_exact
+
+
+@njit(**_JIT)
+def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, max_search, dsc, geo, structured):
     """:func:`beltdrive.lcp.solve_warm` without its last resort: the solution on the guessed
-    basis, else block principal pivoting from it (Judice and Pires), every candidate checked
-    as there (signs, complementarity, residual).
+    basis, else block principal pivoting from it (Judice and Pires), else the greedy local
+    search from the guess (single exchanges and the friction pair of a possibly sticking point,
+    :func:`beltdrive.contact._friction_pair`; at most ``max_search`` solves), every candidate
+    checked as there (signs, complementarity, residual).
 
     Returns ``(method, x, y, basis, factorisations, y_exact)`` with method 0 (the guess was right),
-    1 (pivoting) or -1 (not solved: the reference goes on with Lemke's algorithm); ``y_exact`` is
-    ``A x + b`` before ``y`` was clipped at zero.
+    1 (pivoting), 2 (local search) or -1 (not solved: the reference goes on with Lemke's
+    algorithm); ``y_exact`` is ``A x + b`` before ``y`` was clipped at zero.
     """
     nN = ks[0]
     nH = ks[1]
@@ -1130,56 +1187,25 @@ def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, dsc, geo, struc
     best_bad = n + 1
     stalls = 0
     bad = np.zeros(n, dtype=np.bool_)
+    first_basis = np.zeros(n, dtype=np.bool_)
+    first_bad = np.zeros(n, dtype=np.bool_)
+    first_nbad = 0
+    have_first = False
     for rnd in range(max_pivot_rounds + 1):
         basis = repair_basis(basis, nN, nH)
         ok, x, y, y_full = _basis_solution(Am, bs, basis, dsc, ks, geo, structured)
         factorisations += 1
         if not ok:
             break
-        sx = max(1.0, _maxabs(x))
-        scale = 1.0 + mb + maxabs_A * sx
-        nbad = 0
-        last = -1
-        for i in range(n):
-            if basis[i]:
-                bi = x[i] < -tol * sx
-            else:
-                bi = y[i] < -tol * scale
-            bad[i] = bi
-            if bi:
-                nbad += 1
-                last = i
+        nbad = _infeasible(basis, x, y, tol, mb, maxabs_A, bad)
+        if rnd == 0:
+            have_first = True
+            first_basis[:] = basis
+            first_bad[:] = bad
+            first_nbad = nbad
         if nbad == 0:
-            finite = True
-            clipped = False
-            for i in range(n):
-                if not np.isfinite(x[i]):
-                    finite = False
-                if x[i] < 0.0:
-                    x[i] = 0.0
-                    clipped = True
-            if not finite:
-                break
-            # A x + b at the clipped x (the same product as y_full when nothing was clipped)
-            y_exact = scaled_matvec(Am, x, bs, dsc, ks) if clipped else y_full
-            # check_solution(As, bs, x, max(y_exact, 0), tol)
-            sx = max(1.0, _maxabs(x))
-            scale = 1.0 + mb + maxabs_A * sx
-            xmin = np.inf
-            ymin = np.inf
-            comp = 0.0
-            res = 0.0
-            for i in range(n):
-                yi = max(y_exact[i], 0.0)
-                if not np.isfinite(yi):
-                    finite = False
-                y[i] = yi
-                xmin = min(xmin, x[i])
-                ymin = min(ymin, yi)
-                comp = max(comp, abs(x[i] * yi))
-                res = max(res, abs(yi - y_exact[i]))
-            viol = max(0.0, max(-xmin / sx, -ymin / scale))
-            if finite and viol <= tol and comp / (sx * scale) <= tol and res / scale <= tol:
+            ok, y_exact = _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A)
+            if ok:
                 return (0 if rnd == 0 else 1), x, y, basis, factorisations, y_exact
             break
         if nbad < best_bad:
@@ -1192,7 +1218,85 @@ def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, dsc, geo, struc
             stalls += 1
             if stalls > 2:
                 break
+            last = -1
+            for i in range(n):
+                if bad[i]:
+                    last = i
             basis[last] = not basis[last]
+    if have_first and first_nbad > 0:
+        # greedy local search from the guess, every trial basis tried once
+        basis = first_basis.copy()
+        bad = first_bad.copy()
+        seen = np.zeros((max_search + 1, n), dtype=np.bool_)
+        seen[0, :] = basis
+        n_seen = 1
+        solves = 0
+        tbad = np.zeros(n, dtype=np.bool_)
+        while solves < max_search:
+            best_nb = -1
+            best_basis = basis
+            best_bad_v = bad
+            best_x = np.empty(0)
+            best_y = np.empty(0)
+            best_yf = np.empty(0)
+            done = False
+            for i in range(n):
+                if not bad[i]:
+                    continue
+                n_moves = 2 if i >= nN else 1
+                for mv in range(n_moves):
+                    if solves >= max_search:
+                        done = True
+                        break
+                    trial = basis.copy()
+                    if mv == 0:
+                        trial[i] = not trial[i]
+                    else:
+                        r = (i - nN) % nH
+                        trial[nN + r] = not trial[nN + r]
+                        trial[nN + nH + r] = not trial[nN + nH + r]
+                    trial = repair_basis(trial, nN, nH)
+                    dup = False
+                    for q in range(n_seen):
+                        same = True
+                        for j in range(n):
+                            if seen[q, j] != trial[j]:
+                                same = False
+                                break
+                        if same:
+                            dup = True
+                            break
+                    if dup:
+                        continue
+                    seen[n_seen, :] = trial
+                    n_seen += 1
+                    ok, xt, yt, yft = _basis_solution(Am, bs, trial, dsc, ks, geo, structured)
+                    solves += 1
+                    factorisations += 1
+                    if not ok:
+                        continue
+                    nb = _infeasible(trial, xt, yt, tol, mb, maxabs_A, tbad)
+                    if best_nb < 0 or nb < best_nb:
+                        best_nb = nb
+                        best_basis = trial
+                        best_bad_v = tbad.copy()
+                        best_x = xt
+                        best_y = yt
+                        best_yf = yft
+                    if nb == 0:
+                        done = True
+                        break
+                if done:
+                    break
+            if best_nb < 0:
+                break
+            basis = best_basis
+            bad = best_bad_v
+            if best_nb == 0:
+                ok, y_exact = _accept(Am, bs, best_x, best_y, best_yf, dsc, ks, tol, mb, maxabs_A)
+                if ok:
+                    return 2, best_x, best_y, basis, factorisations, y_exact
+                break
     return -1, np.zeros(n), bs.copy(), basis, factorisations, bs.copy()
 
 
@@ -1578,7 +1682,7 @@ def rhs_core(t, y, belt, pul, kind, prof, con, mem):
             if has_lcp:
                 geo = (Am, dsc, b, iN, iH, idx, kk, m, tt, armN, armT, mu, mu0, stick, sgn, cc, free, J_P, ckey,
                        cbuf)
-                method, x, yl, basis, nfact, yex = lcp_warm(Am, bs, guess, mxA, ks, check_tol, 8, dsc, geo,
+                method, x, yl, basis, nfact, yex = lcp_warm(Am, bs, guess, mxA, ks, check_tol, 8, 40, dsc, geo,
                                                             structured)
                 if method < 0:
                     As = full_scaled(Am, dsc, ks)
