@@ -94,3 +94,21 @@ def test_cli_run_t_end_override(ring_file, tmp_path, capsys):
     assert s["window_s"][1] == pytest.approx(4e-4)
     assert main(["run", str(ring_file), "--t-end", "-1", "--no-progress"]) == 2
     assert "--t-end" in capsys.readouterr().err
+
+
+def test_cli_engines_agree(ring_file, tmp_path):
+    """`--engine compiled` (the default) and `--engine python` run the same equations: the same
+    samples to round-off (the two use different belt coordinates, Boolean nodal and Q2, and
+    the Numba kernels sum in another order), and summary.json says which engine ran."""
+    xr = pytest.importorskip("xarray")
+    res = {}
+    for engine in ("compiled", "python"):
+        out = tmp_path / engine
+        assert main(["run", str(ring_file), "--out", str(out), "--no-progress", "--engine", engine]) == 0
+        s = json.loads((out / "summary.json").read_text())
+        assert s["performance"]["engine"] == engine
+        with xr.open_dataset(out / "results.nc") as ds:
+            res[engine] = (ds["nodes"].values.copy(), ds["axial_force_N"].values.copy())
+    (n_c, f_c), (n_p, f_p) = res["compiled"], res["python"]
+    assert np.abs(n_c - n_p).max() < 1e-10 * np.abs(n_p).max()
+    assert np.abs(f_c - f_p).max() < 1e-7 * np.abs(f_p).max()

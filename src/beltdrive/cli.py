@@ -32,6 +32,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--t-end", type=float, default=None, metavar="S",
                      help="end time [s] overriding solver.t_end_s (e.g. for a short trial run)")
     run.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
+    run.add_argument("--engine", choices=("compiled", "python"), default="compiled",
+                     help="compiled: the Numba fast path (default; the first run on a machine compiles "
+                     "its kernels, about a minute, cached afterwards); python: the reference NumPy code "
+                     "(same equations, about 30x slower)")
     rep = sub.add_parser(
         "report",
         help="steady-state checks of a finished run (torques, span tensions, creep, stick/slip zones)",
@@ -62,9 +66,7 @@ def _run(args: argparse.Namespace) -> int:
         drive = load_drive(args.drive)
         if args.t_end is not None and args.t_end <= 0:
             raise DriveFileError("--t-end: must be positive")
-        from .system import compile_drive
-
-        system = compile_drive(drive)
+        system = _compile(drive, args.engine)
     except DriveFileError as exc:
         print(f"error: {args.drive}:\n  " + str(exc).replace("\n", "\n  "), file=sys.stderr)
         return 2
@@ -77,11 +79,31 @@ def _run(args: argparse.Namespace) -> int:
     outcome = simulate(drive, out_dir=out, progress=not args.no_progress, system=system, t_end=t_end)
     s = outcome.summary
     print(f"{drive.name}: {outcome.integration.message}; {s['performance']['steps']} steps in "
-          f"{s['performance']['wall_time_s']:.1f} s; results in {out}/results.nc, {out}/summary.json")
+          f"{s['performance']['wall_time_s']:.1f} s ({s['performance']['engine']} engine); "
+          f"results in {out}/results.nc, {out}/summary.json")
     if not outcome.success:
         print(f"error: {outcome.integration.message}", file=sys.stderr)
         return 1
     return 0
+
+
+def _compile(drive, engine: str):
+    """The compiled system for ``engine``; a drive the fast path cannot take (it needs the nodal
+    form of the mass matrix and the constant point compliance) runs on the reference code."""
+    from .system import compile_drive
+
+    if engine == "compiled":
+        try:
+            from .contact_fast import compile_fast
+        except ImportError:  # pragma: no cover - numba is a dependency
+            compile_fast = None
+        if compile_fast is not None:
+            try:
+                return compile_fast(drive)
+            except ValueError as exc:
+                print(f"note: the compiled engine cannot take this drive ({exc}); using the Python engine",
+                      file=sys.stderr)
+    return compile_drive(drive)
 
 
 def _report(args: argparse.Namespace) -> int:

@@ -96,6 +96,8 @@ class FastSystem(CompiledSystem):
 
     #: solve the LCP basis systems through the mechanics (:func:`kernels.structured_basis_solve`)
     structured_lcp: bool = True
+    #: reported in summary.json (performance.engine)
+    engine: str = "compiled"
 
     def _prepare(self) -> None:
         mesh = self.mesh

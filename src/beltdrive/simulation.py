@@ -113,6 +113,7 @@ def make_summary(sysm: CompiledSystem, rec: Recorder, res: IntegrationResult, t_
             "wall_time_s": _f(res.wall_time_s),
             "steps": int(res.steps),
             "rhs_evaluations": int(sysm.counters["rhs"]),
+            "engine": getattr(sysm, "engine", "python"),
         },
     }
     if sysm.contact is not None:
