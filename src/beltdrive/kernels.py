@@ -168,36 +168,35 @@ def skyline_cholesky(A, first):
 
 
 @njit(**_JIT)
-def _skyline_solve_inplace(L, first, x):
-    n = x.shape[0]
-    for i in range(n):
-        s = x[i]
-        for k in range(first[i], i):
-            s -= L[i, k] * x[k]
-        x[i] = s / L[i, i]
-    for i in range(n - 1, -1, -1):
-        xi = x[i] / L[i, i]
-        x[i] = xi
-        for k in range(first[i], i):
-            x[k] -= L[i, k] * xi
-
-
-@njit(**_JIT)
 def mass_solve(Ls, first, f):
-    """M^-1 f for M = M_s (x) I_2: two solves with the scalar factor Ls over the even and the
-    odd nodal dofs."""
+    """M^-1 f for M = M_s (x) I_2: the solves with the scalar factor Ls over the even and the
+    odd nodal dofs, done together (two independent chains of operations per row, and the
+    reciprocals of the diagonal computed first: the substitutions are latency-bound)."""
     n = f.shape[0] // 2
-    xe = np.empty(n)
-    xo = np.empty(n)
+    dinv = np.empty(n)
     for i in range(n):
-        xe[i] = f[2 * i]
-        xo[i] = f[2 * i + 1]
-    _skyline_solve_inplace(Ls, first, xe)
-    _skyline_solve_inplace(Ls, first, xo)
-    out = np.empty(2 * n)
+        dinv[i] = 1.0 / Ls[i, i]
+    out = f.copy()
     for i in range(n):
-        out[2 * i] = xe[i]
-        out[2 * i + 1] = xo[i]
+        s0 = out[2 * i]
+        s1 = out[2 * i + 1]
+        Li = Ls[i]
+        for k in range(first[i], i):
+            lk = Li[k]
+            s0 -= lk * out[2 * k]
+            s1 -= lk * out[2 * k + 1]
+        out[2 * i] = s0 * dinv[i]
+        out[2 * i + 1] = s1 * dinv[i]
+    for i in range(n - 1, -1, -1):
+        x0 = out[2 * i] * dinv[i]
+        x1 = out[2 * i + 1] * dinv[i]
+        out[2 * i] = x0
+        out[2 * i + 1] = x1
+        Li = Ls[i]
+        for k in range(first[i], i):
+            lk = Li[k]
+            out[2 * k] -= lk * x0
+            out[2 * k + 1] -= lk * x1
     return out
 
 
@@ -746,11 +745,50 @@ def _chol_inverse(C):
 
 @njit(**_JIT)
 def _small_solve(A, b):
-    """Solution of A x = b by np.linalg.solve (LU with partial pivoting); ok false if singular."""
-    try:
-        return True, np.linalg.solve(A, b)
-    except Exception:
-        return False, b
+    """Solution of A x = b by LU with partial pivoting (as LAPACK's getrf/getrs, unblocked: the
+    systems here are small, where the call overhead of np.linalg.solve dominates); ok false if
+    a pivot is zero (A singular) or the result is not finite.  A and b are not changed."""
+    n = A.shape[0]
+    M = A.copy()
+    x = b.copy()
+    for k in range(n):
+        piv = k
+        amax = abs(M[k, k])
+        for i in range(k + 1, n):
+            v = abs(M[i, k])
+            if v > amax:
+                amax = v
+                piv = i
+        if amax == 0.0:
+            return False, x
+        if piv != k:
+            for j in range(n):
+                tmp = M[k, j]
+                M[k, j] = M[piv, j]
+                M[piv, j] = tmp
+            tmp = x[k]
+            x[k] = x[piv]
+            x[piv] = tmp
+        inv = 1.0 / M[k, k]
+        Mk = M[k]
+        for i in range(k + 1, n):
+            Mi = M[i]
+            f = Mi[k] * inv
+            if f != 0.0:
+                Mi[k] = f
+                for j in range(k + 1, n):
+                    Mi[j] -= f * Mk[j]
+                x[i] -= f * x[k]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        Mi = M[i]
+        for j in range(i + 1, n):
+            s -= Mi[j] * x[j]
+        x[i] = s / Mi[i]
+    for i in range(n):
+        if not np.isfinite(x[i]):
+            return False, x
+    return True, x
 
 
 @njit(**_JIT)
@@ -1046,14 +1084,20 @@ def structured_basis_solve(basis, geo):
                 x[nN + posH[i]] = 2.0 * mu0[i] * u[q]
         else:
             x[nN + posH[i]] = u[q]
-    # kappa_2 of the saturated points: their kappa_1 row, A x + b with kappa_2 = 0 so far.
+    # kappa_2 of the saturated points: their kappa_1 row, A x + b with kappa_2 = 0 so far
+    # (A_rq x_q = Am_rq (x_q / dsc_q) / dsc_r).
+    nr = nN + nH
+    xd = np.empty(nr)
+    for q in range(nr):  # kappa_2 entries of x are still zero
+        xd[q] = x[q] / dsc[q]
     for i in range(n):
         if posH[i] >= 0 and basis[nN + nH + posH[i]]:
             row = nN + posH[i]
-            s = b[row]
-            for q in range(nN + nH):  # kappa_2 entries of x are still zero
-                s += Am[row, q] / (dsc[row] * dsc[q]) * x[q]
-            x[nN + nH + posH[i]] = -s
+            Ar = Am[row]
+            s = 0.0
+            for q in range(nr):
+                s += Ar[q] * xd[q]
+            x[nN + nH + posH[i]] = -(b[row] + s / dsc[row])
     return True, x
 
 
