@@ -9,6 +9,9 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
    and system set-up excluded, the set-up reported apart).  Its steady results are compared with
    ``benchmarks/reference_summary.json``, a full run of the reference NumPy code
    (``beltdrive run``, stored with its provenance; ``--reference-run`` redoes it, about an hour).
+   **Step check**: the example integrates the contact model of a 4e-6 s step
+   (``contact.model_step_s``) with 5e-6 s; one more full run at 4e-6 s, and the steady results of
+   the two steps compared (``--no-step-check`` skips it).
 3. **Cost per right-hand side and per step** at steady states of that run, split into element
    forces (incl. the mass solve of Eq. 25), contact detection (kinematics of all points), LCP
    assembly, LCP solution, contact forces (Eq. 40, generalised forces, their mass solve) and the
@@ -315,6 +318,31 @@ def full_runs(n_runs: int, t_end: float | None = None) -> dict:
     }, outcome
 
 
+def step_check(full: dict) -> dict | None:
+    """The step choice: the example integrates the contact model of ``contact.model_step_s`` with
+    a larger step; one full run at the model step itself (same model, smaller step), and the
+    steady results of the two compared."""
+    drive = load_drive(EXAMPLE)
+    ms = drive.contact.model_step_s
+    if ms is None or ms == drive.solver.step_s:
+        return None
+    data = tomllib.loads(EXAMPLE.read_text())
+    data["solver"]["step_s"] = ms
+    data["contact"].pop("model_step_s")
+    d2 = parse_drive(data, name=data.get("name", "drive"))
+    sysm = compile_fast(d2)
+    out = simulate_fast(d2, system=sysm, progress=False)
+    a, b = steady_results(full["summary"]), steady_results(out.summary)
+    rows = {k: {"example_step": a[k], "model_step": b[k], "rel_diff": abs(a[k] - b[k]) / max(abs(b[k]), 1e-300)}
+            for k in b if a.get(k) is not None and b[k] is not None}
+    worst = max(v["rel_diff"] for v in rows.values())
+    log(f"  step check: {drive.solver.step_s:g} s against {ms:g} s, steady results within {worst:.2e}; "
+        f"{out.integration.wall_time_s:.1f} s wall at {ms:g} s")
+    return {"step_s": drive.solver.step_s, "model_step_s": ms, "wall_s_at_model_step": out.integration.wall_time_s,
+            "steps_at_model_step": out.summary["performance"]["steps"], "contact_at_model_step": out.summary["contact"],
+            "quantities": rows, "max_rel_diff": worst, "within_0.1_percent": bool(worst <= 1e-3)}
+
+
 def steady_results(summary: dict) -> dict:
     out = {}
     for name, p in summary["pulleys"].items():
@@ -428,9 +456,12 @@ def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed
         stable[n] = st["step_s"]
         log(f"  {n} elements: stable step {st['step_s']:.3g} s")
     factor = src.drive.solver.step_s / stable[40] if 40 in stable else 0.5
+    # the example's contact model refers to its own step (contact.model_step_s): keep that ratio
+    ms = src.drive.contact.model_step_s
+    ratio = ms / src.drive.solver.step_s if ms is not None else None
     for n in elements:
         h = factor * stable[n]
-        drive = drive_with(elements=n, step=h)
+        drive = drive_with(elements=n, step=h, **({"model_step_s": ratio * h} if ratio else {}))
         sysm = compile_fast(drive)
         y = interpolate_state(src, y_src, sysm)
         r0 = integrate_fast(sysm, y, t_src + warm_steps * h, h, 10 ** 9, lambda t, y: None, t0=t_src)
@@ -525,6 +556,11 @@ def markdown(res: dict) -> str:
     if res.get("steady_vs_reference"):
         s = res["steady_vs_reference"]
         L.append(f"| steady results vs reference full run, max relative difference | {s['max_rel_diff']:.2e} |")
+    if res.get("step_check"):
+        sc = res["step_check"]
+        L.append(f"| steady results at the example's step {sc['step_s']:g} s vs the model step {sc['model_step_s']:g} s, "
+                 f"max relative difference | {sc['max_rel_diff']:.2e} ({sc['wall_s_at_model_step']:.1f} s wall at "
+                 f"{sc['model_step_s']:g} s) |")
     if res.get("trajectory"):
         tr = res["trajectory"]
         L.append(f"| 0-{tr['t_end_s']:g} s trajectory vs Python path, max relative difference | "
@@ -556,6 +592,8 @@ def main(argv=None) -> int:
     ap.add_argument("--full-runs", type=int, default=3, help="timed full runs (median); 0 skips them")
     ap.add_argument("--quick", action="store_true", help="no full runs and no trajectory check")
     ap.add_argument("--no-trajectory", action="store_true", help="skip the 0.05 s trajectory check")
+    ap.add_argument("--no-step-check", action="store_true",
+                    help="skip the full run at contact.model_step_s that justifies the example's step")
     ap.add_argument("--reference-steps", type=int, default=10, help="steps of the dense-Lemke reference")
     ap.add_argument("--reference-run", action="store_true",
                     help="redo the full reference run into benchmarks/reference_summary.json and stop")
@@ -589,6 +627,9 @@ def main(argv=None) -> int:
         res["full_run"]["compile_s"] = res["compile"]["compile_s"]
         res["full_run"]["cache_load_s"] = res["compile"]["cache_load_s"]
         res["steady_vs_reference"] = compare_with_reference(outcome.summary)
+        if not args.no_step_check:
+            log("step check (one full run at the contact model's step) ...")
+            res["step_check"] = step_check(res["full_run"])
         fast = outcome.system
         t_s, y_s = outcome.integration.t, outcome.integration.y
     else:

@@ -159,3 +159,28 @@ def test_console_script_exit_status_and_message(tmp_path):
     assert proc.returncode == 2
     assert "pulleys.0.radius_m" in proc.stderr and "greater than 0" in proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
+
+
+def test_model_step_pins_the_step_scaled_contact_parameters():
+    """contact.model_step_s: the default tangential tolerance and the relaxation time follow it,
+    not the integration step (so a larger step keeps the contact model)."""
+    import tomllib
+    from pathlib import Path
+
+    from beltdrive.model import parse_drive
+    from beltdrive.system import compile_drive
+
+    base = tomllib.loads(Path("examples/cepon2009_steady.toml").read_text())
+    base["contact"].pop("model_step_s", None)
+    models = {}
+    for step, model_step in ((4e-6, None), (5e-6, None), (5e-6, 4e-6)):
+        data = {**base, "solver": {**base["solver"], "step_s": step},
+                "contact": {**base["contact"], **({"model_step_s": model_step} if model_step else {})}}
+        c = compile_drive(parse_drive(data, name="x")).contact
+        models[(step, model_step)] = (c.tol_T, c.tol_N, c.inv_tau)
+    a, b, c = models[(4e-6, None)], models[(5e-6, None)], models[(5e-6, 4e-6)]
+    assert c == a
+    assert b[0] == pytest.approx(a[0] * 1.25, rel=1e-12) and b[2] == pytest.approx(a[2] / 1.25, rel=1e-12)
+    assert b[1] == a[1]  # the normal tolerance does not depend on the step
+    with pytest.raises(Exception, match="model_step_s"):
+        parse_drive({**base, "contact": {**base["contact"], "model_step_s": -1.0}}, name="x")

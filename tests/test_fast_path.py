@@ -339,6 +339,43 @@ def test_fast_rhs_matches_its_python_path_and_counters(paper):
     c.restore(saved)
 
 
+def test_sampled_rhs_records_what_the_reference_records(paper):
+    """A sampled evaluation (rhs with info) on the kernel gives the reference's derivative and
+    every recorded quantity (torques, speeds, per-point contact forces, sets, gaps, span
+    tensions), and leaves the warm-start memory as the reference leaves it."""
+    drive, fast, ref, t, y = paper
+    c = fast.contact
+    saved = c.snapshot()
+    rng = np.random.default_rng(8)
+    for k in range(3):
+        z = y if k == 0 else _perturbed(fast, y, rng)
+        c.restore(saved)
+        info_f: dict = {}
+        sampled = fast.fast_counters["sampled"]
+        d_f = fast.rhs(t, z, info_f)
+        assert fast.fast_counters["sampled"] == sampled + 1
+        mem_f = (c._memN.copy(), c._memH.copy(), c._memK.copy())
+        c.restore(saved)
+        info_p: dict = {}
+        d_p = CompiledSystem.rhs(fast, t, z, info_p)
+        assert _rel(d_f, d_p) < 1e-9
+        for a, b in zip(mem_f, (c._memN, c._memH, c._memK)):
+            np.testing.assert_array_equal(a, b)
+        for key in ("omega", "drive_torque", "belt_torque"):
+            assert _rel(info_f[key], info_p[key]) < 1e-9, key
+        rf, rp = info_f["record"], info_p["record"]
+        assert set(rf) == set(rp)
+        for key in ("contact_pulley", "contact_set"):
+            np.testing.assert_array_equal(rf[key], rp[key])
+        for key in rp:
+            a, b = np.asarray(rf[key], dtype=float), np.asarray(rp[key], dtype=float)
+            np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
+            fin = np.isfinite(b)
+            assert _rel(a[fin], b[fin]) < 1e-9, key
+        assert (rp["contact_set"] == 3).sum() > 5  # a state with closed, sticking points
+    c.restore(saved)
+
+
 # --------------------------------------------------------------------------- profiles and trajectories
 def test_profiles_match_reference():
     drive = parse_drive({

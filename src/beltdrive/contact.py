@@ -148,7 +148,7 @@ class ContactModel:
         self.tol_N = cfg.normal_velocity_tol_m_s or 1e-3 * v_ref
         self.tol_T = cfg.tangential_velocity_tol_m_s or max(1e-3 * v_ref, self._cone_velocity_step())
         k = cfg.velocity_relaxation_steps
-        self.inv_tau = 1.0 / (k * sysm.drive.solver.step_s) if k > 0 else 0.0
+        self.inv_tau = 1.0 / (k * self.model_step_s) if k > 0 else 0.0
         self.solver = cfg.lcp_solver
         # Relative acceptance tolerance of LCP solutions: round-off of the pivoting grows with the
         # condition number of A (up to ~1e8 for neighbouring points on a stiff belt), so relative
@@ -195,6 +195,13 @@ class ContactModel:
         self._memN, self._memH, self._memK, self.counters = saved[0], saved[1], saved[2], dict(saved[3])
         self.counters["max_penetration_m"] = max(pen, self.counters["max_penetration_m"])
 
+    @property
+    def model_step_s(self) -> float:
+        """The step the contact model's step-scaled parameters refer to (the default tangential
+        tolerance and the relaxation time): ``contact.model_step_s``, else ``solver.step_s``."""
+        d = self.system.drive
+        return d.contact.model_step_s if d.contact.model_step_s is not None else d.solver.step_s
+
     def _cone_velocity_step(self) -> float:
         """Relative tangential velocity the friction cone changes in one step, mu0 p h / (rho A),
         with the contact pressure p = 2 T0 / R_min of a belt at twice its rest tension."""
@@ -203,7 +210,7 @@ class ContactModel:
         lam = sysm.path.length / sysm.mesh.natural_length
         T0 = max(b.youngs_modulus_Pa * b.area_m2 * lam * (lam * lam - 1.0) / 2.0, 0.0)
         p = 2.0 * T0 / float(np.min(sysm.pulleys.radius))
-        return float(np.max(sysm.pulleys.mu0)) * p * sysm.drive.solver.step_s / (b.density_kg_m3 * b.area_m2)
+        return float(np.max(sysm.pulleys.mu0)) * p * self.model_step_s / (b.density_kg_m3 * b.area_m2)
 
     def reset_counters(self) -> None:
         self.counters = {"lcp_solves": 0, "lcp_failures": 0, "lcp_retries": 0, "lemke_calls": 0, "max_lcp_size": 0, "max_lcp_residual": 0.0,

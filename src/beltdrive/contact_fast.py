@@ -22,7 +22,8 @@ What makes it fast (NOTES.md, section 3):
 
 If even Lemke's algorithm fails, the evaluation is redone by the reference Python code, which
 retries and reports the failure as the reference does.  Sampled evaluations (``rhs`` with an
-``info`` dict) also run the reference code, which records every contact quantity.
+``info`` dict) run the kernel too (:func:`kernels.rhs_full`); the reference code's
+``ContactModel._record`` turns its contact quantities into the recorded ones.
 
 The state vector is ``[p, p', theta, omega]`` with ``p`` the nodal coordinates (not Q2's
 reduced ones); :func:`nodal_state` and :func:`reduced_state` convert.
@@ -38,6 +39,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import fields
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -90,8 +92,8 @@ class FastContactModel(ContactModel):
 class FastSystem(CompiledSystem):
     """A :class:`CompiledSystem` in nodal coordinates whose ``rhs`` runs the Numba kernels.
 
-    ``rhs(t, y, info)`` with an ``info`` dict (sampling) runs the reference Python code, which
-    records every contact quantity; both give the same derivative up to round-off.
+    ``rhs(t, y, info)`` with an ``info`` dict (sampling) records every contact quantity as the
+    reference code does; both give the same derivative up to round-off.
     """
 
     #: solve the LCP basis systems through the mechanics (:func:`kernels.structured_basis_solve`)
@@ -146,7 +148,7 @@ class FastSystem(CompiledSystem):
             del z
         self._k_kind = np.ascontiguousarray(pul.kind, dtype=np.int64)
         self._k_prof = _profile_tables(pul)
-        self.fast_counters = {"fast": 0, "fallback": 0, "python": 0}
+        self.fast_counters = {"fast": 0, "fallback": 0, "python": 0, "sampled": 0}
         assert nq == 4 * mesh.n_nodes
 
     # ------------------------------------------------------------ dynamics
@@ -162,9 +164,11 @@ class FastSystem(CompiledSystem):
 
     def rhs(self, t: float, y: np.ndarray, info: dict | None = None) -> np.ndarray:
         c = self.contact
-        if info is not None or (c is not None and c.solver != "warm"):
+        if c is not None and c.solver != "warm":
             self.fast_counters["python"] += 1
             return CompiledSystem.rhs(self, t, y, info)
+        if info is not None:
+            return self._sampled_rhs(t, y, info)
         self.counters["rhs"] += 1
         status, dy, size, resid, pen, lemke_used, retry_used = K.rhs_core(float(t), np.ascontiguousarray(y, dtype=float),
                                                   *self.kernel_args())
@@ -188,6 +192,37 @@ class FastSystem(CompiledSystem):
                 cnt["max_lcp_size"] = int(size)
             if resid > cnt["max_lcp_residual"]:
                 cnt["max_lcp_residual"] = float(resid)
+        return dy
+
+
+    def _sampled_rhs(self, t: float, y: np.ndarray, info: dict) -> np.ndarray:
+        """A sampled evaluation (``rhs`` with ``info``): the kernel evaluates, the reference code's
+        :meth:`ContactModel._record` turns its contact quantities into the recorded ones; ``info``
+        as :meth:`CompiledSystem.rhs` fills it.  If not even Lemke's algorithm solved the LCP, the
+        reference code redoes the evaluation (and reports the failure)."""
+        self.counters["rhs"] += 1
+        y = np.ascontiguousarray(y, dtype=float)
+        r = K.rhs_full(float(t), y, *self.kernel_args())
+        status, dy = r[0], r[1]
+        om, alpha_p, torque_ext, btq, idx, kk, gT_dot, m, g_all, k_all, active, lamN, lamT, sets = r[7:]
+        if status != K.STATUS_OK:
+            self.counters["rhs"] -= 1
+            self.fast_counters["python"] += 1
+            return CompiledSystem.rhs(self, t, y, info)
+        self.fast_counters["sampled"] += 1
+        pul = self.pulleys
+        q, qd, theta, _ = self.split(y)
+        free = pul.kind != KIND_SPEED
+        info["belt_torque"] = btq
+        react = pul.J_P * alpha_p - btq - pul.gravity_torque(theta, self.gravity)
+        info["drive_torque"] = np.where(free, torque_ext, react)
+        info["omega"] = om
+        c = self.contact
+        if c is not None:
+            E = self.mesh.element_coords(q)
+            Ed = self.mesh.element_rates(qd)
+            st = SimpleNamespace(idx=idx, pulley=kk, gT_dot=gT_dot, m=m)
+            info["record"] = c._record(E, Ed, theta, st, g_all, k_all, active, lamN, lamT, sets)
         return dy
 
 

@@ -56,6 +56,7 @@ __all__ = [
     "profile_eval",
     "prescribed",
     "rhs_core",
+    "rhs_full",
     "rk4_chunk",
     "STATUS_OK",
     "STATUS_FALLBACK",
@@ -388,43 +389,24 @@ def _dblock(a, b, idx, kk, m, t, armN, armT, cc, free, J_P):
     return dmm, dmt, dtm, dtt
 
 
+_ABS_MASK = np.uint64(0x7FFFFFFFFFFFFFFF)
+
+
 @njit(**_JIT)
 def _maxabs_block(M):
-    """max |M_ij| (nan if M holds one), with eight independent running maxima: a single one
-    is a chain of dependent comparisons, several times slower.  The maximum is exact in any
-    order."""
-    F = M.ravel()
-    n = F.shape[0]
-    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0
-    nan = False
-    i = 0
-    while i + 8 <= n:
-        v0 = abs(F[i])
-        v1 = abs(F[i + 1])
-        v2 = abs(F[i + 2])
-        v3 = abs(F[i + 3])
-        v4 = abs(F[i + 4])
-        v5 = abs(F[i + 5])
-        v6 = abs(F[i + 6])
-        v7 = abs(F[i + 7])
-        a0 = v0 if v0 > a0 else a0
-        a1 = v1 if v1 > a1 else a1
-        a2 = v2 if v2 > a2 else a2
-        a3 = v3 if v3 > a3 else a3
-        a4 = v4 if v4 > a4 else a4
-        a5 = v5 if v5 > a5 else a5
-        a6 = v6 if v6 > a6 else a6
-        a7 = v7 if v7 > a7 else a7
-        nan |= (v0 + v1 + v2 + v3 + v4 + v5 + v6 + v7) != (v0 + v1 + v2 + v3 + v4 + v5 + v6 + v7)
-        i += 8
-    while i < n:
-        v = abs(F[i])
-        a0 = v if v > a0 else a0
-        nan |= v != v
-        i += 1
-    if nan:
-        return np.nan
-    return max(max(max(a0, a1), max(a2, a3)), max(max(a4, a5), max(a6, a7)))
+    """max |M_ij| (nan if M holds one; M C-contiguous).  Computed on the bit patterns: with the
+    sign bit cleared, the order of non-negative IEEE doubles is the order of their bits as
+    unsigned integers (and a NaN's bits exceed those of inf), and an integer maximum
+    vectorises, where a floating-point one (NaN semantics) does not.  Exact."""
+    bits = M.ravel().view(np.uint64)
+    top = np.uint64(0)
+    for i in range(bits.shape[0]):
+        u = bits[i] & _ABS_MASK
+        if u > top:
+            top = u
+    out = np.empty(1, dtype=np.uint64)
+    out[0] = top
+    return out.view(np.float64)[0]
 
 
 @njit(**_JIT)
@@ -607,20 +589,31 @@ def lcp_assemble(idx, kk, gN, gN_dot, gT_dot, m, t, armN, armT, wN, wT,
                 Cg[r, q] = crow[rp[q]]
             gkey[1 + r] = rp[r]
         gkey[0] = nr
+    # columns and rows pre-scaled: As_rq = c_pq (dx_r' fx_q' + dy_r' fy_q') + ga_r' fa_q' (primes: times
+    # dsc), three products and two sums per entry
+    fxs = np.empty(nr)
+    fys = np.empty(nr)
+    for q in range(nr):
+        fxs[q] = fx[q] * dsc[q]
+        fys[q] = fy[q] * dsc[q]
+    faks = np.empty((npul, nr))
+    for k in range(npul):
+        for q in range(nr):
+            faks[k, q] = fak[k, q] * dsc[q]
     for r in range(nr):
         cq = Cg[r]
-        dxr = dx[r]
-        dyr = dy[r]
         sr = dsc[r]
+        dxr = dx[r] * sr
+        dyr = dy[r] * sr
         Asr = Am[r]
         if rk[r] >= 0:
-            gar = ga[r]
-            fk = fak[rk[r]]
+            gar = ga[r] * sr
+            fk = faks[rk[r]]
             for q in range(nr):
-                Asr[q] = sr * (cq[q] * (dxr * fx[q] + dyr * fy[q]) + gar * fk[q]) * dsc[q]
+                Asr[q] = cq[q] * (dxr * fxs[q] + dyr * fys[q]) + gar * fk[q]
         else:
             for q in range(nr):
-                Asr[q] = sr * (cq[q] * (dxr * fx[q] + dyr * fy[q])) * dsc[q]
+                Asr[q] = cq[q] * (dxr * fxs[q] + dyr * fys[q])
     mx = max(mx, _maxabs_block(Am))
     # Known impact forces: rows times the compliance towards them, along m + coefS t.
     bimp = np.zeros(nr)
@@ -1666,7 +1659,7 @@ def prescribed(t, omega, kind, prof):
 
 # --------------------------------------------------------------------------- whole right-hand side
 @njit(**_JIT)
-def rhs_core(t, y, belt, pul, kind, prof, con, mem):
+def rhs_full(t, y, belt, pul, kind, prof, con, mem):
     """dy/dt of :meth:`CompiledSystem.rhs` in nodal coordinates, with a warm-started LCP.
 
     ``belt = (conn, dsdx, wL, EA, etaA, Kb, grav, Ls, first)``,
@@ -1683,6 +1676,11 @@ def rhs_core(t, y, belt, pul, kind, prof, con, mem):
     retry_used)``; ``status`` is :data:`STATUS_FALLBACK` when even Lemke failed: nothing was
     changed then (the warm-start memory included) and the caller lets the reference code
     report the failure.  ``lcp_size`` is -1 when no LCP was solved.
+
+    :func:`rhs_full` returns, after those, what a sample records: ``(om, alpha_p, torque_ext,
+    belt_torque, idx, kk, gT_dot, m, g_all, k_all, active, lamN, lamT, sets)`` (the kinematics of the
+    closed active points, their forces and sets, as :meth:`ContactModel.forces` has them);
+    :func:`rhs_core` only the derivative and the counters.
     """
     conn, dsdx, wL, EA, etaA, Kb, grav, Ls, first = belt
     Pj, ecc, radius, pmass, gvec, free, J_P, mu_p, mu0_p = pul
@@ -1708,6 +1706,18 @@ def rhs_core(t, y, belt, pul, kind, prof, con, mem):
     pen = 0.0
     lemke_used = 0
     retry_used = 0
+    P = elem.shape[0]
+    btq = np.zeros(npul)
+    idx = np.empty(0, dtype=np.int64)
+    kk = np.empty(0, dtype=np.int64)
+    gT_dot = np.empty(0)
+    m = np.empty((0, 2))
+    g_all = np.full(P, np.inf)
+    k_all = np.zeros(P, dtype=np.int64)
+    active = np.zeros(P, dtype=np.bool_)
+    lamN = np.empty(0)
+    lamT = np.empty(0)
+    sets = np.empty(0, dtype=np.int64)
     if has_contact:
         (idx, kk, gN, gN_dot, gT_dot, m, tt, armN, armT, wN, wT,
          g_all, k_all, active) = contact_kinematics(E, Ed, theta, om, elem, S4, always, first_pt,
@@ -1740,7 +1750,9 @@ def rhs_core(t, y, belt, pul, kind, prof, con, mem):
                         lst, x, yl, _it = lemke(As, bs, cov, 50 * (size_ + 1), 1e-12, check_tol)
                         if lst != LEMKE_SOLVED and lst != LEMKE_TRIVIAL:
                             # not solved: the reference code reports the failure
-                            return STATUS_FALLBACK, np.empty(0), 0, 0.0, pen, 0, 0
+                            return (STATUS_FALLBACK, np.empty(0), 0, 0.0, pen, 0, 0, om, alpha_p,
+                                    torque_ext, btq, idx, kk, gT_dot, m, g_all, k_all, active, lamN,
+                                    lamT, sets)
                     basis = repair_basis(x > 0.0, nN, nH)
                     yex = As @ x + bs
                 size = bs.shape[0]
@@ -1765,7 +1777,16 @@ def rhs_core(t, y, belt, pul, kind, prof, con, mem):
     for k in range(npul):
         dy[2 * nq + k] = om[k]
         dy[2 * nq + npul + k] = h_pul[k]
-    return STATUS_OK, dy, size, resid, pen, lemke_used, retry_used
+    return (STATUS_OK, dy, size, resid, pen, lemke_used, retry_used, om, alpha_p, torque_ext, btq, idx, kk, gT_dot,
+            m, g_all, k_all, active, lamN, lamT, sets)
+
+
+@njit(**_JIT)
+def rhs_core(t, y, belt, pul, kind, prof, con, mem):
+    """dy/dt and the counters of :func:`rhs_full`: ``(status, dy, lcp_size, lcp_resid, penetration,
+    lemke_used, retry_used)``."""
+    r = rhs_full(t, y, belt, pul, kind, prof, con, mem)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6]
 
 
 @njit(**_JIT)

@@ -227,6 +227,11 @@ class Contact(_Strict):
     steps instead of persisting (a drift of penetration and a spurious creep in
     the stick zone).  ``0`` gives the paper's acceleration-level law exactly.
 
+    ``model_step_s``: the step those step-scaled parameters (the default
+    tangential tolerance and ``tau``) refer to; default ``solver.step_s``.  Set
+    it to change the integration step without changing the contact model (the
+    paper's example: the model of a 4e-6 s step, integrated with 5e-6 s).
+
     ``lcp_solver``: "warm" starts from the basis of the previous solution
     (one factorisation when the sets did not change; Lemke's algorithm when
     that fails), "lemke" runs Lemke's algorithm from scratch every time.
@@ -241,6 +246,7 @@ class Contact(_Strict):
     tangential_velocity_tol_m_s: PosFloat | None = None
     lcp_solver: Literal["warm", "lemke"] = "warm"
     velocity_relaxation_steps: NonNegFloat = 2.0
+    model_step_s: PosFloat | None = None
 
 
 class Solver(_Strict):
