@@ -291,14 +291,17 @@ def test_structured_basis_solve_matches_dense_solve(paper):
         assert cond < 1e7
         assert _rel(x_s / dsc, x_d) < 1e-9
     assert used >= 15
-    # the cache of c_FF^-1 (last set of full points) does not change the result
+    # the cache of c_FF^-1 (the last sets of full points, a few slots) does not change the result,
+    # also when more sets than slots go through it
     c = fast.contact
-    for basis in bases[:5]:
-        c.k_ckey[0] = -1
-        ok1, x1 = K.structured_basis_solve(basis, pr["geo"])
-        ok2, x2 = K.structured_basis_solve(basis, pr["geo"])  # from the cache
-        assert ok1 == ok2
-        np.testing.assert_array_equal(x1, x2)
+    c.clear_lcp_cache()
+    first = [K.structured_basis_solve(basis, pr["geo"]) for basis in bases[:8]]
+    for _ in range(2):
+        for basis, (ok1, x1) in zip(bases[:8], first):
+            ok2, x2 = K.structured_basis_solve(basis, pr["geo"])  # from the cache or recomputed
+            assert ok1 == ok2
+            np.testing.assert_array_equal(x1, x2)
+    c.clear_lcp_cache()
 
 
 def test_rhs_matches_dense_lemke_reference(paper):

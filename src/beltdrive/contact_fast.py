@@ -61,6 +61,15 @@ class FastContactModel(ContactModel):
     stay usable; :class:`FastSystem` uses them for sampled evaluations and for the fallback.
     """
 
+    #: slots of the cache of c_FF^-1 (:func:`kernels.structured_basis_solve`)
+    LCP_CACHE_SLOTS = 4
+
+    def clear_lcp_cache(self) -> None:
+        """Empty the cache of the structured basis solve (results never depend on it)."""
+        P1 = self.n_points + 1
+        self.k_ckey[:] = 0
+        self.k_ckey[0:self.LCP_CACHE_SLOTS * P1:P1] = -1
+
     def __post_init__(self) -> None:
         if self.method != "compliance":
             raise ValueError("the fast contact model needs method='compliance'")
@@ -79,9 +88,9 @@ class FastContactModel(ContactModel):
         self.k_always = np.ascontiguousarray(self.always, dtype=np.bool_)
         self.k_first = np.ascontiguousarray(self.xi == 0.0, dtype=np.bool_)
         # cache of the structured LCP solve (kernels.structured_basis_solve); empty key
-        self.k_ckey = np.zeros(self.n_points + 1, dtype=np.int64)
-        self.k_ckey[0] = -1
-        self.k_cbuf = np.zeros(self.n_points * self.n_points)
+        self.k_ckey = np.zeros(self.LCP_CACHE_SLOTS * (self.n_points + 1) + 1, dtype=np.int64)
+        self.k_cbuf = np.zeros(self.LCP_CACHE_SLOTS * self.n_points * self.n_points)
+        self.clear_lcp_cache()
         # cache of the compliance gathered for the LCP rows (kernels.lcp_assemble); at most 2 rows
         # (normal, tangential) per point
         self.k_gkey = np.zeros(2 * self.n_points + 1, dtype=np.int64)

@@ -803,8 +803,9 @@ def structured_basis_solve(basis, geo):
     ``geo = (Am, dsc, b, iN, iH, idx, kk, m, t, armN, armT, mu, mu0, stick, sgn, cc, free, J_P, ckey, cbuf)``
     (Am the mechanical block of the scaled matrix: the entries of the unscaled A used here are
     ``Am_rq / (dsc_r dsc_q)``);
-    ``ckey``, ``cbuf``: a cache of ``c_FF^-1`` for the last set of full points (``ckey[0]`` their
-    number, then their material indices; ``cbuf`` the inverse, flat).  c is constant, so the
+    ``ckey``, ``cbuf``: a cache of ``c_FF^-1`` for the last few sets of full points (slot s:
+    ``ckey[s (P + 1)]`` their number, then their material indices, ``cbuf[s P^2:]`` the inverse,
+    flat; ``ckey[-1]`` the slot written next; see :class:`~beltdrive.contact_fast.FastContactModel`).  c is constant, so the
     cached inverse is the one that would be computed: results do not depend on the cache.
     Returns ``(ok, x)``; ok false (c_FF or the Schur complement singular) means: use the dense solve.
     """
@@ -917,14 +918,25 @@ def structured_basis_solve(basis, geo):
     Zx = np.empty((nF, nS + 1))
     Zy = np.empty((nF, nS + 1))
     if nF:
-        hit = ckey[0] == nF
-        if hit:
-            for r in range(nF):
-                if ckey[1 + r] != idx[Fl[r]]:
-                    hit = False
+        # a few slots (the sets of the last bases: a pivot and the stages of a step may go back and
+        # forth between two); each slot: nF, the material indices; the next slot to overwrite last
+        P1 = cc.shape[0] + 1
+        n_slots = (ckey.shape[0] - 1) // P1
+        slot = -1
+        for sl in range(n_slots):
+            o = sl * P1
+            if ckey[o] == nF:
+                same = True
+                for r in range(nF):
+                    if ckey[o + 1 + r] != idx[Fl[r]]:
+                        same = False
+                        break
+                if same:
+                    slot = sl
                     break
-        if hit:
-            Ci = cbuf[:nF * nF].reshape((nF, nF))
+        if slot >= 0:
+            ob = slot * (P1 - 1) * (P1 - 1)
+            Ci = cbuf[ob:ob + nF * nF].reshape((nF, nF))
         else:
             cF = np.empty((nF, nF))
             for r in range(nF):
@@ -933,10 +945,14 @@ def structured_basis_solve(basis, geo):
             ok, Ci = _chol_inverse(cF)
             if not ok:
                 return False, x
-            ckey[0] = nF
+            slot = ckey[ckey.shape[0] - 1] % n_slots
+            ckey[ckey.shape[0] - 1] = slot + 1
+            o = slot * P1
+            ckey[o] = nF
             for r in range(nF):
-                ckey[1 + r] = idx[Fl[r]]
-            cbuf[:nF * nF] = Ci.ravel()
+                ckey[o + 1 + r] = idx[Fl[r]]
+            ob = slot * (P1 - 1) * (P1 - 1)
+            cbuf[ob:ob + nF * nF] = Ci.ravel()
         # Pulleys carrying full points (Woodbury terms below).
         ks = np.empty(npul, dtype=np.int64)
         r_ = 0
