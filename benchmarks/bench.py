@@ -25,7 +25,7 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
    path and by the default Python path; the largest difference of the recorded quantities.
 6. **Scaling**: the same drive with 20, 40, 80 and 160 elements, each started from the steady
    40-element state interpolated onto the finer mesh; the stable RK4 step measured from the
-   linearised system (:func:`beltdrive.stability.stable_step`, with contact; the median over three
+   linearised system (:func:`beltdrive.stability.stable_step`, with contact; the longest over three
    finite-difference perturbation sizes, see :func:`scaling`) and the step used
    (the stable step times the safety factor of the paper's example, 4e-6 s / stable step at 40);
    cost per right-hand side and per simulated second over a short interval; the exponents fitted
@@ -453,14 +453,15 @@ def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed
         c = sysm.contact
         saved = c.snapshot()
         # A central difference that straddles a switch of a contact set (a point at the edge of a
-        # velocity tolerance) adds a spurious eigenvalue ~ jump / perturbation; it moves with the
-        # perturbation size, the system's do not: the median over three sizes discards it.
+        # velocity tolerance) adds a spurious eigenvalue ~ jump / perturbation, which only ever
+        # shortens the step; it moves with the perturbation size, the system's eigenvalues do not:
+        # the longest of the steps for three sizes is the one without it.
         steps_eps = []
         for eps in (2e-6, 6e-6, 2e-5):
             st = stable_step(sysm, t_src, y, eps=eps)
             c.restore(saved)
             steps_eps.append(st["step_s"])
-        stable[n] = statistics.median(steps_eps)
+        stable[n] = max(steps_eps)
         log(f"  {n} elements: stable step {stable[n]:.3g} s (perturbations 2e-6, 6e-6, 2e-5: "
             f"{', '.join(f'{v:.3g}' for v in steps_eps)} s)")
     factor = src.drive.solver.step_s / stable[40] if 40 in stable else 0.5

@@ -738,50 +738,12 @@ def _chol_inverse(C):
 
 @njit(**_JIT)
 def _small_solve(A, b):
-    """Solution of A x = b by LU with partial pivoting (as LAPACK's getrf/getrs, unblocked: the
-    systems here are small, where the call overhead of np.linalg.solve dominates); ok false if
-    a pivot is zero (A singular) or the result is not finite.  A and b are not changed."""
-    n = A.shape[0]
-    M = A.copy()
-    x = b.copy()
-    for k in range(n):
-        piv = k
-        amax = abs(M[k, k])
-        for i in range(k + 1, n):
-            v = abs(M[i, k])
-            if v > amax:
-                amax = v
-                piv = i
-        if amax == 0.0:
-            return False, x
-        if piv != k:
-            for j in range(n):
-                tmp = M[k, j]
-                M[k, j] = M[piv, j]
-                M[piv, j] = tmp
-            tmp = x[k]
-            x[k] = x[piv]
-            x[piv] = tmp
-        inv = 1.0 / M[k, k]
-        Mk = M[k]
-        for i in range(k + 1, n):
-            Mi = M[i]
-            f = Mi[k] * inv
-            if f != 0.0:
-                Mi[k] = f
-                for j in range(k + 1, n):
-                    Mi[j] -= f * Mk[j]
-                x[i] -= f * x[k]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        Mi = M[i]
-        for j in range(i + 1, n):
-            s -= Mi[j] * x[j]
-        x[i] = s / Mi[i]
-    for i in range(n):
-        if not np.isfinite(x[i]):
-            return False, x
-    return True, x
+    """Solution of A x = b by np.linalg.solve (LAPACK's LU with partial pivoting); ok false if
+    singular.  (A hand-written LU is no faster even at n = 12 and three times slower at 55.)"""
+    try:
+        return True, np.linalg.solve(A, b)
+    except Exception:
+        return False, b
 
 
 @njit(**_JIT)
@@ -917,6 +879,9 @@ def structured_basis_solve(basis, geo):
     # Z = G_FF^-1 [B_S, a_F] with B_j = G_Fj f_j, as x and y components (nF, nS + 1).
     Zx = np.empty((nF, nS + 1))
     Zy = np.empty((nF, nS + 1))
+    CR = np.empty((0, 0))
+    D = np.empty((0, 0))  # Z = CR[:, singles] f + CR[:, pulley columns] D (see the Schur block)
+    r_ = 0
     if nF:
         # a few slots (the sets of the last bases: a pivot and the stages of a step may go back and
         # forth between two); each slot: nF, the material indices; the next slot to overwrite last
@@ -1031,18 +996,43 @@ def structured_basis_solve(basis, geo):
                     for q in range(nS + 1):
                         Bx[r, q] -= yx * Sol[c2, q]
                         By[r, q] -= yy * Sol[c2, q]
+            D = -Sol
+            for c2 in range(r_):
+                k = ks[c2]
+                for q in range(nS):
+                    j = Sl[q]
+                    if kk[j] == k:
+                        D[c2, q] += phi[k] * (rhox[j] * fx[q] + rhoy[j] * fy[q])
         Zx[:, :] = Bx
         Zy[:, :] = By
     # Schur complement on the single points: S u = rS - e^T G_SF z_a
     Sm = np.empty((nS, nS))
     rhs = rS.copy()
     if nS:
-        cSF = np.empty((nS, nF))
-        for q in range(nS):
-            for r in range(nF):
-                cSF[q, r] = cc[idx[Sl[q]], idx[Fl[r]]]
-        Px = cSF @ Zx  # (nS, nS + 1)
-        Py = cSF @ Zy
+        # Px = c_SF Zx, Py = c_SF Zy (nS, nS + 1) from one product Q = c_SF CR: the columns of Z are
+        # those of CR times the force directions plus the pulley columns of CR times D
+        Px = np.zeros((nS, nS + 1))
+        Py = np.zeros((nS, nS + 1))
+        if nF:
+            cSF = np.empty((nS, nF))
+            for q in range(nS):
+                crow = cc[idx[Sl[q]]]
+                for r in range(nF):
+                    cSF[q, r] = crow[idx[Fl[r]]]
+            Q = cSF @ CR
+            for a in range(nS):
+                Qa = Q[a]
+                for q in range(nS):
+                    Px[a, q] = Qa[q] * fx[q]
+                    Py[a, q] = Qa[q] * fy[q]
+                Px[a, nS] = Qa[nS]
+                Py[a, nS] = Qa[nS + 1]
+                for c2 in range(r_):
+                    qx = Qa[nS + 2 + c2]
+                    qy = Qa[nS + 2 + r_ + c2]
+                    for q in range(nS + 1):
+                        Px[a, q] += qx * D[c2, q]
+                        Py[a, q] += qy * D[c2, q]
         # pulley sums: qk[k, col] = sum_{l on k} rho_l . Z[l, col]
         qk = np.zeros((npul, nS + 1))
         for r in range(nF):
