@@ -737,9 +737,60 @@ def _chol_inverse(C):
 
 
 @njit(**_JIT)
+def _lu_solve_small(A, b):
+    """A x = b by LU with partial pivoting written out (as LAPACK's unblocked getf2/getrs): for the
+    smallest systems, where the call and copy overhead of np.linalg.solve is most of its cost;
+    ok false if a pivot is zero or the result is not finite.  A and b are not changed."""
+    n = A.shape[0]
+    M = A.copy()
+    x = b.copy()
+    for k in range(n):
+        piv = k
+        amax = abs(M[k, k])
+        for i in range(k + 1, n):
+            v = abs(M[i, k])
+            if v > amax:
+                amax = v
+                piv = i
+        if amax == 0.0:
+            return False, x
+        if piv != k:
+            for j in range(n):
+                tmp = M[k, j]
+                M[k, j] = M[piv, j]
+                M[piv, j] = tmp
+            tmp = x[k]
+            x[k] = x[piv]
+            x[piv] = tmp
+        inv = 1.0 / M[k, k]
+        Mk = M[k]
+        for i in range(k + 1, n):
+            Mi = M[i]
+            f = Mi[k] * inv
+            if f != 0.0:
+                Mi[k] = f
+                for j in range(k + 1, n):
+                    Mi[j] -= f * Mk[j]
+                x[i] -= f * x[k]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        Mi = M[i]
+        for j in range(i + 1, n):
+            s -= Mi[j] * x[j]
+        x[i] = s / Mi[i]
+    for i in range(n):
+        if not np.isfinite(x[i]):
+            return False, x
+    return True, x
+
+
+@njit(**_JIT)
 def _small_solve(A, b):
-    """Solution of A x = b by np.linalg.solve (LAPACK's LU with partial pivoting); ok false if
-    singular.  (A hand-written LU is no faster even at n = 12 and three times slower at 55.)"""
+    """Solution of A x = b (LU with partial pivoting); ok false if singular.  Up to n = 12 the
+    written-out LU (the same speed as LAPACK there, without its call overhead), above that
+    np.linalg.solve (LAPACK; three times faster at n = 55)."""
+    if A.shape[0] <= 12:
+        return _lu_solve_small(A, b)
     try:
         return True, np.linalg.solve(A, b)
     except Exception:
