@@ -139,12 +139,23 @@ def test_short_run_of_the_paper_drive_has_no_lcp_failure():
     assert set(out.summary) >= {"spans", "contact", "speed_loss_rad_s"}
 
 
-def test_unsolvable_lcp_stops_the_run_and_keeps_results(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_unsolvable_lcp_stops_the_run_and_keeps_results(tmp_path, monkeypatch, capsys, engine):
     """An LCP that Lemke cannot solve (here: forced to report a ray after 40 solves) stops the
-    run with a clear message; the samples up to then are written and the CLI exits with 1."""
+    run with a clear message; the samples up to then are written and the CLI exits with 1.
+    The compiled engine hands an evaluation whose LCP its kernels cannot solve to the reference
+    code (which retries and reports); here its kernels are made to hand over every one."""
     import beltdrive.contact as contact_mod
     from beltdrive.cli import main
     from beltdrive.lcp import LCPResult, WarmResult
+
+    if engine == "compiled":
+        import beltdrive.contact_fast as cf
+
+        fb = cf.K.STATUS_FALLBACK
+        monkeypatch.setattr(cf.K, "rk4_chunk", lambda y, t0, h, k0, k1, *a: (k0, y, fb))
+        monkeypatch.setattr(cf.K, "rhs_core", lambda *a: (fb, None, 0, 0.0, 0.0, 0, 0))
+        monkeypatch.setattr(cf.K, "rhs_full", lambda *a: (fb,) + (None,) * 20)
 
     real = contact_mod.solve_warm
     calls = {"n": 0}
@@ -189,7 +200,7 @@ t_end_s = 0.001
 output_interval_s = 8e-6
 """)
     out = tmp_path / "out"
-    status = main(["run", str(drive_file), "--out", str(out), "--no-progress"])
+    status = main(["run", str(drive_file), "--out", str(out), "--no-progress", "--engine", engine])
     err = capsys.readouterr().err
     assert status == 1
     assert "LCP" in err and "Lemke" in err and "Traceback" not in err
@@ -199,6 +210,7 @@ output_interval_s = 8e-6
 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed"
+    assert summary["performance"]["engine"] == engine
     assert summary["contact"]["lcp_failures"] == 1
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds.attrs["status"] == -1
