@@ -22,8 +22,8 @@ Structure used (all exact):
 * The basis systems of the warm-started LCP are solved through that structure
   (:func:`structured_basis_solve`): points whose normal and tangential directions
   are both constrained form the block ``c_FF (x) I_2`` (+ rank-one pulley
-  terms), one scalar Cholesky factorisation of half the size, cached while that
-  set of points does not change; the others a small Schur complement.
+  terms): one scalar inverse of half the size, cached for the last four sets of
+  such points; the others a small Schur complement.
 
 Where the arithmetic differs from the reference (summation order, the solve
 above), the results agree to round-off; the decisions (contact sets, bases,
