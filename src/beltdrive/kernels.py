@@ -626,8 +626,9 @@ def lcp_assemble(idx, kk, gN, gN_dot, gT_dot, m, t, armN, armT, wN, wT,
         pq = idx[jq]
         kq = kk[jq]
         lq = lamS[jq]
+        ccq = cc[pq]  # c is exactly symmetric: the row of pq instead of its column (cache lines)
         for r in range(nr):
-            v = cc[rp[r], pq] * (dx[r] * sx + dy[r] * sy)
+            v = ccq[rp[r]] * (dx[r] * sx + dy[r] * sy)
             if rk[r] >= 0 and rk[r] == kq:
                 v += ga[r] * sa
             bimp[r] += v * lq
@@ -931,6 +932,7 @@ def structured_basis_solve(basis, geo):
     Zx = np.empty((nF, nS + 1))
     Zy = np.empty((nF, nS + 1))
     CR = np.empty((0, 0))
+    R = np.empty((0, 0))
     D = np.empty((0, 0))  # Z = CR[:, singles] f + CR[:, pulley columns] D (see the Schur block)
     r_ = 0
     if nF:
@@ -1065,11 +1067,12 @@ def structured_basis_solve(basis, geo):
         Px = np.zeros((nS, nS + 1))
         Py = np.zeros((nS, nS + 1))
         if nF:
+            # c_SF = c_FS^T (c is exactly symmetric, see FastContactModel): the block already in R
             cSF = np.empty((nS, nF))
-            for q in range(nS):
-                crow = cc[idx[Sl[q]]]
-                for r in range(nF):
-                    cSF[q, r] = crow[idx[Fl[r]]]
+            for r in range(nF):
+                Rr = R[r]
+                for q in range(nS):
+                    cSF[q, r] = Rr[q]
             Q = cSF @ CR
             for a in range(nS):
                 Qa = Q[a]
