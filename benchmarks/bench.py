@@ -443,7 +443,7 @@ def trajectory_check(t_end=0.05) -> dict:
     return out
 
 
-def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed_steps=300) -> dict:
+def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed_steps=300, rounds=3) -> dict:
     rows = []
     stable = {}
     for n in elements:
@@ -468,26 +468,55 @@ def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed
     # the example's contact model refers to its own step (contact.model_step_s): keep that ratio
     ms = src.drive.contact.model_step_s
     ratio = ms / src.drive.solver.step_s if ms is not None else None
+    # The machine's speed drifts over minutes (measured: the same work 20-60 % slower for a while),
+    # which would bias a fit over rows timed one after the other.  So every row is timed in
+    # `rounds` interleaved rounds over the same interval (same start state and warm-start
+    # memory, caches emptied: the same arithmetic every round) and the least disturbed round is
+    # kept, as the per-part costs keep the best batch.
+    runs = {}
     for n in elements:
         h = factor * stable[n]
         drive = drive_with(elements=n, step=h, **({"model_step_s": ratio * h} if ratio else {}))
         sysm = compile_fast(drive)
         y = interpolate_state(src, y_src, sysm)
         r0 = integrate_fast(sysm, y, t_src + warm_steps * h, h, 10 ** 9, lambda t, y: None, t0=t_src)
-        sysm.counters["rhs"] = 0
-        sysm.contact.reset_counters()
-        t1 = t_src + warm_steps * h
-        c0 = time.process_time()
-        r = integrate_fast(sysm, r0.y, t1 + timed_steps * h, h, 10 ** 9, lambda t, y: None, t0=t1)
-        cpu = time.process_time() - c0
-        n_rhs = sysm.counters["rhs"]
-        lemke_calls = sysm.contact.counters["lemke_calls"]
-        pr = lcp_problem(sysm, r.t, r.y)
-        # typical evaluation: the split at 5 states of the run (warm-start memory as the run had it)
         c = sysm.contact
-        states = steady_states(sysm, r.t, r.y, (c._memN.copy(), c._memH.copy(), c._memK.copy()), n_states=5,
-                               every=20)
-        parts, _ = split_costs(sysm, states, reps=max(5, int(2000 / n)))
+        runs[n] = (sysm, h, r0, (c._memN.copy(), c._memH.copy(), c._memK.copy()))
+    best = {}
+    for _ in range(rounds):
+        for n in elements:
+            sysm, h, r0, mem0 = runs[n]
+            c = sysm.contact
+            set_memory(sysm, mem0)
+            c.clear_lcp_cache()
+            c.k_gkey[0] = -1
+            sysm.counters["rhs"] = 0
+            c.reset_counters()
+            t1 = t_src + warm_steps * h
+            c0 = time.process_time()
+            r = integrate_fast(sysm, r0.y, t1 + timed_steps * h, h, 10 ** 9, lambda t, y: None, t0=t1)
+            cpu = time.process_time() - c0
+            if n not in best or r.wall_time_s < best[n][0].wall_time_s:
+                best[n] = (r, cpu, sysm.counters["rhs"], c.counters["lemke_calls"])
+    typical = {}
+    for _ in range(2):
+        for n in elements:
+            sysm, h, r0, mem0 = runs[n]
+            r = best[n][0]
+            c = sysm.contact
+            # typical evaluation: the split at 5 states of the run (warm-start memory as the run had it)
+            set_memory(sysm, mem0)
+            integrate_fast(sysm, r0.y, r.t, h, 10 ** 9, lambda t, y: None, t0=r0.t)
+            states = steady_states(sysm, r.t, r.y, (c._memN.copy(), c._memH.copy(), c._memK.copy()), n_states=5,
+                                   every=20)
+            parts, _ = split_costs(sysm, states, reps=max(5, int(2000 / n)))
+            if n not in typical or parts["total"] < typical[n]["total"]:
+                typical[n] = parts
+    for n in elements:
+        sysm, h, r0, mem0 = runs[n]
+        r, cpu, n_rhs, lemke_calls = best[n]
+        pr = lcp_problem(sysm, r.t, r.y)
+        parts = typical[n]
         rows.append({
             "elements": n,
             "stable_step_s": stable[n],
@@ -503,6 +532,7 @@ def scaling(src, y_src, t_src, elements=(20, 40, 80, 160), warm_steps=200, timed
             "lemke_calls": lemke_calls,
             "typical_us_per_rhs": parts["total"],
             "parts_us": parts,
+            "rounds": rounds,
         })
         log(f"  {n} elements: step {h:.3g} s, {rows[-1]['us_per_rhs']:.1f} us/rhs, "
             f"{rows[-1]['wall_per_simulated_s']:.3g} s per simulated s, LCP size {rows[-1]['lcp_size']}")
