@@ -35,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--engine", choices=("compiled", "python"), default="compiled",
                      help="compiled: the Numba fast path (default; the first run on a machine compiles "
                      "its kernels, about a minute, cached afterwards); python: the reference NumPy code "
-                     "(same equations, about 30x slower)")
+                     "(same equations, 30-40x slower)")
     rep = sub.add_parser(
         "report",
         help="steady-state checks of a finished run (torques, span tensions, creep, stick/slip zones)",
