@@ -304,14 +304,12 @@ def test_structured_basis_solve_matches_dense_solve(paper):
     c.clear_lcp_cache()
 
 
-def test_rhs_matches_dense_lemke_reference(paper):
-    """The whole right-hand side against the plain-NumPy reference: Q2 reduction, dense
-    W^T M^-1 W, Lemke's algorithm from scratch."""
-    drive, fast, ref, t, y = paper
+def _assert_rhs_matches_dense_lemke(fast, ref, t, y, rng):
+    """fast.rhs against ``ref`` (a Q2 system) with the plain-NumPy contact (dense W^T M^-1 W,
+    Lemke from scratch) at y and two random perturbations of it: accelerations to 1e-9."""
     dense = ContactModel(ref, method="dense")
     dense.solver = "lemke"
     ref.contact = dense
-    rng = np.random.default_rng(6)
     for k in range(3):
         z = y if k == 0 else _perturbed(fast, y, rng)
         saved = fast.contact.snapshot()
@@ -319,6 +317,13 @@ def test_rhs_matches_dense_lemke_reference(paper):
         fast.contact.restore(saved)
         d_ref = ref.rhs(t, reduced_state(ref, fast, z))
         assert _rel(reduced_state(ref, fast, d), d_ref) < 1e-9
+
+
+def test_rhs_matches_dense_lemke_reference(paper):
+    """The whole right-hand side against the plain-NumPy reference: Q2 reduction, dense
+    W^T M^-1 W, Lemke's algorithm from scratch."""
+    drive, fast, ref, t, y = paper
+    _assert_rhs_matches_dense_lemke(fast, ref, t, y, np.random.default_rng(6))
 
 
 def test_fast_rhs_matches_its_python_path_and_counters(paper):
@@ -477,19 +482,9 @@ def test_eccentric_pulleys_gravity_and_free_pulley_match_reference():
     out = simulate_fast(drive, system=fast, progress=False)
     assert out.success
     ref = compile_drive(drive)
-    dense = ContactModel(ref, method="dense")
-    dense.solver = "lemke"
-    ref.contact = dense
     t, y = out.integration.t, out.integration.y
     assert len(lcp_problem(fast, t, y)["idx"]) > 10
-    rng = np.random.default_rng(7)
-    for k in range(3):
-        z = y if k == 0 else _perturbed(fast, y, rng)
-        saved = fast.contact.snapshot()
-        d = fast.rhs(t, z)
-        fast.contact.restore(saved)
-        d_ref = ref.rhs(t, reduced_state(ref, fast, z))
-        assert _rel(reduced_state(ref, fast, d), d_ref) < 1e-9
+    _assert_rhs_matches_dense_lemke(fast, ref, t, y, np.random.default_rng(7))
 
 
 def test_ring_without_pulleys_runs_on_the_compiled_steps():

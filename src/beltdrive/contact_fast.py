@@ -36,7 +36,6 @@ Usage::
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import fields
 from types import SimpleNamespace
@@ -45,7 +44,7 @@ import numpy as np
 
 from . import kernels as K
 from .contact import ContactModel
-from .integrate import IntegrationResult, SimulationError
+from .integrate import IntegrationResult, ProgressBar, SimulationError, diverged_message, rk4_step, step_count
 from .model import Drive
 from .simulation import RunOutcome, simulate
 from .system import KIND_SPEED, CompiledSystem, compile_drive
@@ -339,22 +338,15 @@ def integrate_fast(system: FastSystem, y0: np.ndarray, t_end: float, step: float
     taken by the Python loop with :meth:`FastSystem.rhs`, which solves that stage as the
     reference does.
     """
-    n_steps = max(1, int(round((t_end - t0) / step)))
-    h = (t_end - t0) / n_steps
+    n_steps, h = step_count(t0, t_end, step)
     y = np.array(y0, dtype=float)
     t = t0
     start = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n_steps, unit="step", mininterval=1.0, dynamic_ncols=True,
-                   bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} steps [{elapsed}<{remaining}] {postfix}")
+    bar = ProgressBar(n_steps, progress, start)
     status, message = 0, "reached t_end"
     sample(t, y)
     k = 0
     c = system.contact
-    f = system.rhs
     stats = np.zeros(7)
     try:
         while k < n_steps:
@@ -368,37 +360,28 @@ def integrate_fast(system: FastSystem, y0: np.ndarray, t_end: float, step: float
                     k = k_done
                     t = t0 + k * h
                 if st == 2:
-                    status, message = -1, f"state is no longer finite at t = {t + h:.6g} s (diverged; try a smaller step)"
+                    status, message = -1, diverged_message(t + h)
                     break
             else:
                 st = K.STATUS_FALLBACK
             if st == K.STATUS_FALLBACK or k < k_next:
                 # One step by the Python loop (its stages by FastSystem.rhs).
-                k1 = f(t, y)
-                k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
-                k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
-                k4 = f(t + h, y + h * k3)
-                y_new = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                y_new = rk4_step(system.rhs, t, y, h)
                 if not np.all(np.isfinite(y_new)):
-                    status, message = -1, f"state is no longer finite at t = {t + h:.6g} s (diverged; try a smaller step)"
+                    status, message = -1, diverged_message(t + h)
                     break
                 y = y_new
                 k += 1
                 t = t0 + k * h
             if k % output_every == 0 or k == n_steps:
                 sample(t, y)
-            if bar is not None:
-                bar.n = k
-                el = time.perf_counter() - start
-                bar.set_postfix_str(f"t={t:.4f} s, {t / el if el > 0 else math.inf:.3g} sim-s/s", refresh=False)
-                bar.refresh()
+            bar.update(k, t)
     except SimulationError as exc:
         status, message = -1, f"stopped at t = {t:.6g} s: {exc}"
     except KeyboardInterrupt:
         status, message = -1, f"interrupted at t = {t:.6g} s"
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     return IntegrationResult(status=status, message=message, t=t, y=y, steps=k,
                              wall_time_s=time.perf_counter() - start)
 

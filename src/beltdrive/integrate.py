@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["IntegrationResult", "SimulationError", "rk4"]
+__all__ = ["IntegrationResult", "SimulationError", "rk4", "rk4_step", "step_count", "ProgressBar", "diverged_message"]
 
 
 class SimulationError(RuntimeError):
@@ -42,6 +42,55 @@ class IntegrationResult:
         return self.status == 0
 
 
+def step_count(t0: float, t_end: float, step: float) -> tuple[int, float]:
+    """Number of steps ``round((t_end - t0)/step)`` (at least one) and the step that ends the run
+    exactly at t_end (adjusted by at most half a step)."""
+    n_steps = max(1, int(round((t_end - t0) / step)))
+    return n_steps, (t_end - t0) / n_steps
+
+
+def rk4_step(f: Callable[[float, np.ndarray], np.ndarray], t: float, y: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of size h from (t, y) (the arithmetic the compiled steps mirror)."""
+    k1 = f(t, y)
+    k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
+    k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
+    k4 = f(t + h, y + h * k3)
+    return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def diverged_message(t: float) -> str:
+    return f"state is no longer finite at t = {t:.6g} s (diverged; try a smaller step)"
+
+
+class ProgressBar:
+    """The run's progress bar (tqdm): steps done, simulated time, simulated seconds per wall second;
+    does nothing when not wanted."""
+
+    def __init__(self, n_steps: int, enabled: bool, start: float) -> None:
+        self.bar = None
+        self.start = start
+        if enabled:
+            try:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=n_steps, unit="step", mininterval=1.0, dynamic_ncols=True,
+                                bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} steps [{elapsed}<{remaining}] {postfix}")
+            except ImportError:  # pragma: no cover - tqdm is a dependency
+                self.bar = None
+
+    def update(self, k: int, t: float) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = k
+        el = time.perf_counter() - self.start
+        self.bar.set_postfix_str(f"t={t:.4f} s, {t / el if el > 0 else math.inf:.3g} sim-s/s", refresh=False)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def rk4(
     f: Callable[[float, np.ndarray], np.ndarray],
     y0: np.ndarray,
@@ -58,43 +107,27 @@ def rk4(
     the last step).  The number of steps is ``round((t_end - t0)/step)``; the step
     is adjusted by at most half a step so that the run ends exactly at t_end.
     """
-    n_steps = max(1, int(round((t_end - t0) / step)))
-    h = (t_end - t0) / n_steps
+    n_steps, h = step_count(t0, t_end, step)
     y = np.array(y0, dtype=float)
     t = t0
     start = time.perf_counter()
-    bar = None
-    if progress:
-        try:
-            from tqdm import tqdm
-
-            bar = tqdm(total=n_steps, unit="step", mininterval=1.0, dynamic_ncols=True,
-                       bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} steps [{elapsed}<{remaining}] {postfix}")
-        except ImportError:  # pragma: no cover - tqdm is a dependency
-            bar = None
+    bar = ProgressBar(n_steps, progress, start)
     status, message = 0, "reached t_end"
     sample(t, y)
     k = 0
     try:
         for k in range(1, n_steps + 1):
-            k1 = f(t, y)
-            k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
-            k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
-            k4 = f(t + h, y + h * k3)
-            y_new = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            y_new = rk4_step(f, t, y, h)
             if not np.all(np.isfinite(y_new)):
-                status, message = -1, f"state is no longer finite at t = {t + h:.6g} s (diverged; try a smaller step)"
+                status, message = -1, diverged_message(t + h)
                 k -= 1
                 break
             y = y_new
             t = t0 + k * h
             if k % output_every == 0 or k == n_steps:
                 sample(t, y)
-            if bar is not None and (k % 200 == 0 or k == n_steps):
-                bar.n = k
-                el = time.perf_counter() - start
-                bar.set_postfix_str(f"t={t:.4f} s, {t / el if el > 0 else math.inf:.3g} sim-s/s", refresh=False)
-                bar.refresh()
+            if k % 200 == 0 or k == n_steps:
+                bar.update(k, t)
     except SimulationError as exc:
         status, message = -1, f"stopped at t = {t:.6g} s: {exc}"
         k -= 1
@@ -102,7 +135,6 @@ def rk4(
         status, message = -1, f"interrupted at t = {t:.6g} s"
         k -= 1
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     return IntegrationResult(status=status, message=message, t=t, y=y, steps=max(k, 0),
                              wall_time_s=time.perf_counter() - start)

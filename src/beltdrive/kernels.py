@@ -1866,44 +1866,48 @@ def rk4_chunk(y, t0, h, k0, k1, belt, pul, kind, prof, con, mem, stats):
     sK = memK.copy()
     hh = 0.5 * h
     h6 = h / 6.0
+    c_t = (0.0, hh, hh, h)  # stage times after t; stage s + 1 starts from y + c_t[s + 1] * d_s
+    z = np.empty(4)  # per stage: LCP size, residual, penetration, Lemke used, retry used
+    r = np.empty(4)
+    pp = np.empty(4)
+    ll = np.empty(4)
+    qq = np.empty(4)
     for k in range(k0 + 1, k1 + 1):
         t = t0 + (k - 1) * h
         sN[:] = memN
         sH[:] = memH
         sK[:] = memK
-        st1, d1, z1, r1, p1, l1, q1 = rhs_core(t, y, belt, pul, kind, prof, con, mem)
-        if st1 != STATUS_OK:
-            return k - 1, y, STATUS_FALLBACK
-        st2, d2, z2, r2, p2, l2, q2 = rhs_core(t + hh, y + hh * d1, belt, pul, kind, prof, con, mem)
-        if st2 != STATUS_OK:
-            memN[:] = sN
-            memH[:] = sH
-            memK[:] = sK
-            return k - 1, y, STATUS_FALLBACK
-        st3, d3, z3, r3, p3, l3, q3 = rhs_core(t + hh, y + hh * d2, belt, pul, kind, prof, con, mem)
-        if st3 != STATUS_OK:
-            memN[:] = sN
-            memH[:] = sH
-            memK[:] = sK
-            return k - 1, y, STATUS_FALLBACK
-        st4, d4, z4, r4, p4, l4, q4 = rhs_core(t + h, y + h * d3, belt, pul, kind, prof, con, mem)
-        if st4 != STATUS_OK:
-            memN[:] = sN
-            memH[:] = sH
-            memK[:] = sK
-            return k - 1, y, STATUS_FALLBACK
-        y_new = y + h6 * (((d1 + 2.0 * d2) + 2.0 * d3) + d4)
+        ys = y
+        acc = y  # replaced at stage 0
+        for stg in range(4):
+            st, d, z[stg], r[stg], pp[stg], ll[stg], qq[stg] = rhs_core(t + c_t[stg], ys, belt, pul, kind, prof,
+                                                                          con, mem)
+            if st != STATUS_OK:
+                # (a failing first stage changed nothing; later ones: back to the memory of the step)
+                memN[:] = sN
+                memH[:] = sH
+                memK[:] = sK
+                return k - 1, y, STATUS_FALLBACK
+            # ((d1 + 2 d2) + 2 d3) + d4, summed in this order as integrate.rk4_step does
+            if stg == 0:
+                acc = d
+            elif stg < 3:
+                acc = acc + 2.0 * d
+            else:
+                acc = acc + d
+            if stg < 3:
+                ys = y + c_t[stg + 1] * d
+        y_new = y + h6 * acc
         if not np.all(np.isfinite(y_new)):
             return k - 1, y, 2
         y = y_new
         stats[0] += 4
-        for z, r, pp, ll, qq in ((z1, r1, p1, l1, q1), (z2, r2, p2, l2, q2), (z3, r3, p3, l3, q3),
-                                 (z4, r4, p4, l4, q4)):
-            if z >= 0:
+        for stg in range(4):
+            if z[stg] >= 0:
                 stats[1] += 1
-                stats[2] = max(stats[2], z)
-                stats[3] = max(stats[3], r)
-            stats[4] = max(stats[4], pp)
-            stats[5] += ll
-            stats[6] += qq
+                stats[2] = max(stats[2], z[stg])
+                stats[3] = max(stats[3], r[stg])
+            stats[4] = max(stats[4], pp[stg])
+            stats[5] += ll[stg]
+            stats[6] += qq[stg]
     return k1, y, 0
