@@ -1,0 +1,97 @@
+"""Tangent stiffness and damping of the belt's smooth forces (Eqs. 6 and 9), for implicit steps.
+
+The element force of :func:`beltdrive.engine.belt.belt_forces` is
+``F(e, e') = K_M e + sum_g wL_g sigma_g D_g^T r'_g`` with ``r'_g = D_g e`` the slope at axial
+Gauss point g (``D_g = dS/dx (x_g) (x) I_2``), ``sigma = EA eps + etaA eps'``,
+``eps = (r'.r' - 1)/2``, ``eps' = r'.r_dot'`` (Kelvin material); the nodal force is
+``B^T (Q_gravity - F)``.  Its derivatives, element by element::
+
+    K_t = dF/de  = K_M + sum_g wL_g D_g^T (sigma_g I_2 + r'_g (EA r'_g + etaA r_dot'_g)^T) D_g
+    C_t = dF/de' =       sum_g wL_g D_g^T (etaA r'_g r'_g^T) D_g
+
+(K_t is not symmetric where the belt stretches: the term etaA r' r_dot'^T), assembled over the
+closed belt's nodal coordinates (the coordinates the engine integrates: connectivity is a
+gather), so that ``-K_t`` and ``-C_t`` are the Jacobians of the nodal smooth force with respect
+to the positions and the rates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .constants import JIT
+
+__all__ = ["element_tangents", "assemble_dense"]
+
+
+@njit(**JIT)
+def element_tangents(belt, E, Ed):
+    """Element tangent stiffness and damping ``(K_t, C_t)``, each (n, 8, 8) [N/m, N s/m], of the
+    element forces F at element coordinates E and rates Ed (n, 8) of the
+    :class:`~beltdrive.engine.model.BeltModel` ``belt`` (derivatives of F, not of -F)."""
+    dsdx = belt.dsdx
+    wL = belt.wL
+    EA = belt.EA
+    etaA = belt.etaA
+    Kb = belt.Kb
+    n = E.shape[0]
+    G = dsdx.shape[0]
+    Kt = np.empty((n, 8, 8))
+    Ct = np.zeros((n, 8, 8))
+    for j in range(n):
+        for i in range(8):
+            for k in range(8):
+                Kt[j, i, k] = Kb[i, k]
+        for g in range(G):
+            rx = 0.0
+            ry = 0.0
+            rdx = 0.0
+            rdy = 0.0
+            for a in range(4):
+                d = dsdx[g, a]
+                rx += d * E[j, 2 * a]
+                ry += d * E[j, 2 * a + 1]
+                rdx += d * Ed[j, 2 * a]
+                rdy += d * Ed[j, 2 * a + 1]
+            w = wL[g]
+            sig = EA * 0.5 * ((rx * rx + ry * ry) - 1.0) + etaA * (rx * rdx + ry * rdy)
+            ax = EA * rx + etaA * rdx
+            ay = EA * ry + etaA * rdy
+            # 2x2 blocks: stiffness sigma I + r' a^T, damping etaA r' r'^T
+            k00 = sig + rx * ax
+            k01 = rx * ay
+            k10 = ry * ax
+            k11 = sig + ry * ay
+            c00 = etaA * rx * rx
+            c01 = etaA * rx * ry
+            c11 = etaA * ry * ry
+            for a in range(4):
+                da = dsdx[g, a] * w
+                for b in range(4):
+                    s = da * dsdx[g, b]
+                    Kt[j, 2 * a, 2 * b] += s * k00
+                    Kt[j, 2 * a, 2 * b + 1] += s * k01
+                    Kt[j, 2 * a + 1, 2 * b] += s * k10
+                    Kt[j, 2 * a + 1, 2 * b + 1] += s * k11
+                    Ct[j, 2 * a, 2 * b] += s * c00
+                    Ct[j, 2 * a, 2 * b + 1] += s * c01
+                    Ct[j, 2 * a + 1, 2 * b] += s * c01
+                    Ct[j, 2 * a + 1, 2 * b + 1] += s * c11
+    return Kt, Ct
+
+
+@njit(**JIT)
+def assemble_dense(conn, Ke, n_dof):
+    """The nodal matrix sum_j B_j^T Ke_j B_j (n_dof, n_dof) of element matrices Ke (n, 8, 8) on the
+    connectivity ``conn`` (element j's local dofs 0-3 are node conn[j, 0]'s, 4-7 node conn[j, 1]'s)."""
+    A = np.zeros((n_dof, n_dof))
+    for j in range(conn.shape[0]):
+        a0 = 4 * conn[j, 0]
+        b0 = 4 * conn[j, 1]
+        for r in range(8):
+            gr = a0 + r if r < 4 else b0 + r - 4
+            for c in range(8):
+                gc = a0 + c if c < 4 else b0 + c - 4
+                A[gr, gc] += Ke[j, r, c]
+    return A
