@@ -109,6 +109,9 @@ def prepare(system, announce: bool = True) -> dict:
     try:
         probe.rhs(0.0, system.y0)
         rk4_steps(probe.model, probe.data, system.y0.copy(), 0.0, float(system.drive.solver.step_s), 0, 1)
+        stepper = getattr(probe, "stepper", None)  # another integrator (Moreau-Jean)
+        if stepper is not None:
+            stepper(probe.model, probe.data, system.y0.copy(), 0.0, float(system.drive.solver.step_s), 0, 1)
         probe.sample(0.0, system.y0, np.array([0.5]))
     except SimulationError:
         pass  # compiled all the same; the run itself meets the failure and reports it

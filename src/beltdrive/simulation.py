@@ -61,6 +61,10 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     """
     sysm = system if system is not None else build(drive)
     sol = drive.solver
+    if sol.integrator == "moreau_jean" and system is None:
+        from .engine.moreau import with_moreau
+
+        sysm = with_moreau(sysm)
     t_end = sol.t_end_s if t_end is None else t_end
     step = sol.step_s
     out_dt = sol.output_interval_s if sol.output_interval_s is not None else max(step, t_end / 500.0)
@@ -71,7 +75,8 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     # Kernels loaded (or compiled, announced) before the clock of the integration starts.
     compile_info = prepare_kernels(sysm)
     if hasattr(sysm, "model"):
-        res = integrate(sysm.model, sysm.data, sysm.y0, t_end, step, saveat, rec, progress=show)
+        res = integrate(sysm.model, sysm.data, sysm.y0, t_end, step, saveat, rec, progress=show,
+                        stepper=getattr(sysm, "stepper", None))
     else:
         from .oracle.integrate import rk4
 

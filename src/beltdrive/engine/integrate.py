@@ -176,11 +176,14 @@ class ProgressBar:
 
 def integrate(model, data, y0: np.ndarray, t_end: float, step: float, saveat: SaveAt,
               sample: Callable[[float, np.ndarray], None], t0: float = 0.0, progress: bool = False,
-              ) -> IntegrationResult:
+              stepper: Callable | None = None) -> IntegrationResult:
     """Integrate with classical RK4 at a fixed ``step`` [s] from t0 to t_end; ``sample(t, y)`` at
     the times of ``saveat``.  The number of steps is ``round((t_end - t0)/step)``; the step is
     adjusted by at most half a step so that the run ends exactly at t_end.  The steps between two
-    samples are taken by one compiled call."""
+    samples are taken by one compiled call.  ``stepper``: another integrator with the signature
+    of :func:`rk4_steps`, ``(model, data, y, t0, h, k0, k1) -> (k, y, status)`` (Moreau-Jean:
+    :func:`beltdrive.engine.moreau.moreau_stepper`); default RK4."""
+    steps = rk4_steps if stepper is None else stepper
     n_steps, h = step_count(t0, t_end, step)
     y = np.array(y0, dtype=float)
     t = t0
@@ -192,7 +195,7 @@ def integrate(model, data, y0: np.ndarray, t_end: float, step: float, saveat: Sa
     try:
         while k < n_steps:
             k_next = saveat.next_save(k, n_steps)
-            k_done, y, st = rk4_steps(model, data, y, float(t0), float(h), k, k_next)
+            k_done, y, st = steps(model, data, y, float(t0), float(h), k, k_next)
             k = k_done
             t = t0 + k * h
             if st != STATUS_OK:

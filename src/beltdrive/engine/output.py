@@ -15,7 +15,8 @@ from .constants import KIND_SPEED, STATUS_OK
 from .rhs import evaluate
 from .system import System
 
-__all__ = ["RECORD_VARIABLES", "record_layout", "sample", "span_tensions", "contact_summary"]
+__all__ = ["RECORD_VARIABLES", "record_layout", "sample", "span_tensions", "contact_summary", "point_lengths",
+           "wrap_angles"]
 
 #: recorded variables: name -> (dims, units, long name)
 RECORD_VARIABLES = {
@@ -98,29 +99,12 @@ def _contact_record(system: System, E, Ed, theta, ev) -> dict:
         lT[idx] = np.nan
     gT = np.full(P, np.nan)
     gT[idx] = kin.gT_dot
-    # Length of belt each active point stands for: half the material distance to its active
-    # neighbours, times the local stretch.
-    L_tot = system.mesh.natural_length
-    act = np.flatnonzero(kin.active)
-    Xa = pts.X[act]
-    order = np.argsort(Xa)
-    Xs = Xa[order]
-    trib = np.empty_like(Xs)
-    if len(Xs) > 1:
-        nxt = np.roll(Xs, -1) - Xs
-        nxt[-1] += L_tot
-        trib[:] = 0.5 * (nxt + np.roll(nxt, 1))
-    else:
-        trib[:] = L_tot
-    length = np.full(P, np.nan)
-    length[act[order]] = trib
-    ds = np.einsum("pa,pak->pk", pts.dS4, E[pts.elem].reshape(-1, 4, 2))
-    length = length * np.linalg.norm(ds, axis=1)  # deformed length: times the local stretch
+    length = point_lengths(system, E, kin.active)
     with np.errstate(invalid="ignore", divide="ignore"):
         fN = np.where(pulley >= 0, lN / length, 0.0)
         fT = np.where(pulley >= 0, lT / length, 0.0)
     ang = np.full(P, np.nan)
-    ang[idx] = _wrap_angle(system, kin)
+    ang[idx] = wrap_angles(system, kin)
     return {
         "contact_pulley": pulley,
         "contact_wrap_angle_rad": ang,
@@ -135,7 +119,29 @@ def _contact_record(system: System, E, Ed, theta, ev) -> dict:
     }
 
 
-def _wrap_angle(system: System, kin) -> np.ndarray:
+def point_lengths(system: System, E, active) -> np.ndarray:
+    """Length of belt each active point stands for [m] (NaN for the others): half the material
+    distance to its active neighbours, times the local stretch."""
+    pts = system.points
+    L_tot = system.mesh.natural_length
+    act = np.flatnonzero(active)
+    Xa = pts.X[act]
+    order = np.argsort(Xa)
+    Xs = Xa[order]
+    trib = np.empty_like(Xs)
+    if len(Xs) > 1:
+        nxt = np.roll(Xs, -1) - Xs
+        nxt[-1] += L_tot
+        trib[:] = 0.5 * (nxt + np.roll(nxt, 1))
+    else:
+        trib[:] = L_tot
+    length = np.full(pts.n, np.nan)
+    length[act[order]] = trib
+    ds = np.einsum("pa,pak->pk", pts.dS4, E[pts.elem].reshape(-1, 4, 2))
+    return length * np.linalg.norm(ds, axis=1)  # deformed length: times the local stretch
+
+
+def wrap_angles(system: System, kin) -> np.ndarray:
     """Angle of each contact point on its pulley, measured from the belt's arrival point of the
     initial wrap, in the running direction (counterclockwise).  Points before the arrival point
     (or after the exit by more than half the free angle) get negative angles."""

@@ -17,12 +17,14 @@ to the positions and the rates.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 from .constants import JIT
 
-__all__ = ["element_tangents", "assemble_dense"]
+__all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "envelope_lu", "envelope_solve"]
 
 
 @njit(**JIT)
@@ -95,3 +97,74 @@ def assemble_dense(conn, Ke, n_dof):
                 gc = a0 + c if c < 4 else b0 + c - 4
                 A[gr, gc] += Ke[j, r, c]
     return A
+
+
+@njit(**JIT)
+def iteration_matrix(M, conn, Kt, Ct, a, b):
+    """The iteration matrix ``W = M + a C_t + b K_t`` (n_dof, n_dof) of the nodal mass matrix M and
+    the element tangents Kt, Ct (n, 8, 8) (:func:`element_tangents`) on the connectivity ``conn``;
+    a theta-method takes ``a = h theta``, ``b = h^2 theta^2``."""
+    W = M.copy()
+    for j in range(conn.shape[0]):
+        a0 = 4 * conn[j, 0]
+        b0 = 4 * conn[j, 1]
+        for r in range(8):
+            gr = a0 + r if r < 4 else b0 + r - 4
+            for c in range(8):
+                gc = a0 + c if c < 4 else b0 + c - 4
+                W[gr, gc] += a * Ct[j, r, c] + b * Kt[j, r, c]
+    return W
+
+
+@njit(**JIT)
+def envelope_lu(A, first):
+    """LU factorisation without pivoting, in place, of a matrix A whose nonzero pattern is
+    symmetric and lies in the envelope ``first`` (row i's lower part from column first[i], column
+    i's upper part from row first[i]; :func:`beltdrive.engine.belt.skyline_envelope` of the
+    pattern): the fill stays inside the envelope, so a band of width b costs O(n b^2) plus the
+    full last rows and columns of a closed loop.  On return the strict lower part holds L (unit
+    diagonal), the rest U.  No pivoting: meant for matrices whose symmetric part is positive
+    definite (W = M + h theta C_t + h^2 theta^2 K_t with the mass dominating), for which
+    elimination without pivoting is stable.  Returns False on a zero or non-finite pivot."""
+    n = A.shape[0]
+    for i in range(n):
+        fi = first[i]
+        for j in range(fi, i):
+            k0 = max(fi, first[j])
+            s = A[i, j]
+            u = A[j, i]
+            for k in range(k0, j):
+                s -= A[i, k] * A[k, j]
+                u -= A[j, k] * A[k, i]
+            A[i, j] = s / A[j, j]
+            A[j, i] = u
+        s = A[i, i]
+        for k in range(fi, i):
+            s -= A[i, k] * A[k, i]
+        if not (abs(s) > 0.0) or not math.isfinite(s):
+            return False
+        A[i, i] = s
+    return True
+
+
+@njit(**JIT)
+def envelope_solve(LU, first, B):
+    """Solve ``A X = B`` in place with the factor of :func:`envelope_lu` (B (n, m))."""
+    n = LU.shape[0]
+    m = B.shape[1]
+    for i in range(n):
+        for k in range(first[i], i):
+            l = LU[i, k]
+            if l != 0.0:
+                for c in range(m):
+                    B[i, c] -= l * B[k, c]
+    for i in range(n - 1, -1, -1):
+        d = 1.0 / LU[i, i]
+        for c in range(m):
+            B[i, c] *= d
+        for k in range(first[i], i):
+            u = LU[k, i]
+            if u != 0.0:
+                for c in range(m):
+                    B[k, c] -= u * B[i, c]
+    return B

@@ -1,0 +1,435 @@
+"""Moreau-Jean time stepping (issue 10): a theta-method with an impulse-level contact LCP per step,
+compiled, over the same model and data as RK4 (:mod:`beltdrive.engine.integrate`).
+
+The step from (t_k, q_k, v_k) to t_{k+1} = t_k + h (v: the belt's nodal rates and the pulleys'
+angular velocities)::
+
+    W = M + h theta C_t + h^2 theta^2 K_t                          (iteration matrix)
+    v_free = v_k + W^-1 (h f(q_k, v_k) - h^2 theta K_t v_k)        (smooth forces, linearised once)
+    v+     = v_free + W^-1 H P                                     (contact impulses P)
+    q_{k+1} = q_k + h ((1 - theta) v_k + theta v+)
+
+with f the belt's smooth nodal force (axial elasticity, Kelvin damping, bending, gravity: Eqs. 6,
+9; :func:`~beltdrive.engine.belt.belt_forces`) and K_t, C_t its analytic tangent stiffness and
+damping (:mod:`beltdrive.engine.tangent`); W is factorised in its envelope (banded plus the
+closure of the loop).  A free pulley takes h (applied torque at t_k + theta h + weight torque
+at theta_k) / J_P plus its contact torque impulse; a speed-driven pulley has its profile's speed
+at t_{k+1}.
+
+Contact.  The points and their kinematics are those of
+:func:`~beltdrive.engine.contact.contact_kinematics` at q_k, with a look-ahead: every active
+point whose gap is below ``lookahead_m`` is a candidate, and a candidate enters the contact
+problem when it is closed or would close during the step without contact impulses
+(``g_N + h min(0, U_N,free) <= 0``).  With the relative velocities at the end of the step
+``U+ = U_free + D P`` (Delassus matrix ``D = H^T W^-1 H`` plus ``arm arm' / J_P`` on free
+pulleys), the impulses solve
+
+* Signorini with a gap-stabilising term, ``U_N+ + gamma g_N / h >= 0 _|_ P_N >= 0``
+  (gamma = 1: the gap the point would have after the step is closed to first order, a
+  position-level law as Stewart-Trinkle's and Anitescu-Potra's; restitution 0);
+* planar Coulomb as complementarity: ``U_T+ = kappa_1 - kappa_2``,
+  ``P_T + mu P_N >= 0 _|_ kappa_1 >= 0``, ``mu P_N - P_T >= 0 _|_ kappa_2 >= 0``;
+
+the LCP of Eqs. (36)-(39) in impulses and velocities (every point a member of I_N and of I_H: no
+impact set, no velocity tolerance), solved by the engine's policy
+(:func:`~beltdrive.engine.lcp.solve.solve_lcp`: warm start from the previous basis, Lemke,
+retry; every solution checked) and turned into impulses by
+:func:`~beltdrive.engine.contact.contact_apply`.  A sticking point ends the step with U_T+ = 0 to
+solver precision.  Choices (documented in the README):
+
+* impacts: restitution 0; the penalty law of I_S (Eq. 29) is not used;
+* mu0 != mu: a point's cone is mu0 where its previous LCP solution stuck (the warm-start memory
+  ``data.memN/memH/memK``: lambda_N and lambda_H01 basic, kappa_2 not; also at its first
+  contact), mu where it slid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, replace
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .belt import belt_forces, gather_elements, skyline_envelope
+from .bodies import gravity_torque, joint_torques, prescribed
+from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
+                        SET_OPEN, SET_SLIDING, SET_STICKING, STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK,
+                        STICK_MARGIN)
+from .contact import Kinematics, contact_apply, contact_kinematics
+from .lcp.assemble import ContactSets, ScaledLCP
+from .lcp.solve import solve_lcp
+from .system import System
+from .tangent import assemble_dense, element_tangents, envelope_lu, envelope_solve, iteration_matrix
+
+__all__ = ["MoreauParams", "moreau_params", "point_columns", "moreau_step", "moreau_steps", "moreau_stepper",
+           "MoreauSystem", "with_moreau"]
+
+
+class MoreauParams(NamedTuple):
+    """The method's settings and constants: ``theta``, ``gamma`` (gap stabilisation), ``lookahead``
+    [m]; the nodal mass matrix ``M`` and the envelope ``first`` of W; the pulleys with the
+    look-ahead added to their radii (``pulleys_la``); the contact model of the LCP solve (dense
+    basis solves: the structured solve is written for the mass matrix's compliance, W is not M).
+    ``last_*`` (P,) hold the last step's contact impulses per material point [N s]
+    (``last_pulley`` -1: not in the contact problem), relative tangential velocity at the end of
+    the step [m/s], cone; ``last_torque`` (npul,) the belt's torque impulse on each pulley
+    [N m s], ``last_h`` [s] the step (for the output: forces = impulses / h)."""
+
+    theta: float
+    gamma: float
+    lookahead: float
+    M: np.ndarray
+    first: np.ndarray
+    pulleys_la: object
+    contact_lcp: object
+    last_pulley: np.ndarray
+    last_PN: np.ndarray
+    last_PT: np.ndarray
+    last_UT: np.ndarray
+    last_mu: np.ndarray
+    last_torque: np.ndarray
+    last_h: np.ndarray
+
+
+def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: float = 2e-3) -> MoreauParams:
+    """The :class:`MoreauParams` of ``system`` (a :class:`~beltdrive.engine.system.System`)."""
+    model = system.model
+    nq = model.layout.nq
+    conn = model.belt.conn
+    pattern = assemble_dense(conn, np.ones((conn.shape[0], 8, 8)), nq)
+    first = skyline_envelope(pattern, 0.0)
+    P = model.contact.elem.shape[0]
+    pul = model.pulleys
+    return MoreauParams(theta=float(theta), gamma=float(gamma), lookahead=float(lookahead_m),
+                        M=np.ascontiguousarray(system.mesh.mbar, dtype=float), first=first,
+                        pulleys_la=pul._replace(radius=pul.radius + float(lookahead_m)),
+                        contact_lcp=model.contact._replace(structured=False),
+                        last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
+                        last_UT=np.zeros(P), last_mu=np.zeros(P), last_torque=np.zeros(model.layout.npul),
+                        last_h=np.zeros(1))
+
+
+@njit(**JIT)
+def point_columns(contact, conn, idx, d):
+    """The belt part of the columns of H for unit forces d (n, 2) at the material points ``idx``:
+    the nodal dofs ``hi`` (n, 8) and weights ``hv`` (n, 8) of ``S(x_p)^T d``."""
+    n = idx.shape[0]
+    hi = np.empty((n, 8), dtype=np.int64)
+    hv = np.empty((n, 8))
+    for i in range(n):
+        p = idx[i]
+        j = contact.elem[p]
+        for a in range(4):
+            base = 4 * conn[j, a // 2] + 2 * (a % 2)
+            s = contact.S4[p, a]
+            hi[i, 2 * a] = base
+            hi[i, 2 * a + 1] = base + 1
+            hv[i, 2 * a] = s * d[i, 0]
+            hv[i, 2 * a + 1] = s * d[i, 1]
+    return hi, hv
+
+
+@njit(inline="always", **JIT)
+def _dot_cols(hi, hv, r, x):
+    s = 0.0
+    for k in range(8):
+        s += hv[r, k] * x[hi[r, k]]
+    return s
+
+
+@njit(inline="always", **JIT)
+def _subset(kin, keep):
+    return Kinematics(kin.idx[keep], kin.pulley[keep], kin.gN[keep], kin.gN_dot[keep], kin.gT_dot[keep],
+                      kin.m[keep], kin.t[keep], kin.armN[keep], kin.armT[keep], kin.wN[keep], kin.wT[keep],
+                      kin.g_all, kin.k_all, kin.active)
+
+
+@njit(**JIT)
+def moreau_step(model, data, par, t, y, h):
+    """One Moreau-Jean step of size h from (t, y): ``(status, y_new)`` (y_new = y unless OK)."""
+    belt = model.belt
+    pul = model.pulleys
+    con = model.contact
+    nq = model.layout.nq
+    npul = model.layout.npul
+    th = par.theta
+    cnt = data.counters
+    cnt[C_RHS] += 1
+    q = y[:nq]
+    v = y[nq:2 * nq]
+    ang = y[2 * nq:2 * nq + npul].copy()
+    om_s = y[2 * nq + npul:].copy()
+    om, _a0, _t0 = prescribed(pul, model.profiles, t, om_s)
+    om_next, _a1, _t1 = prescribed(pul, model.profiles, t + h, om_s)
+    _o2, _a2, tq_th = prescribed(pul, model.profiles, t + th * h, om_s)
+    conn = belt.conn
+    E = gather_elements(q, conn)
+    Ed = gather_elements(v, conn)
+    f = belt_forces(belt, E, Ed, nq)
+    Kt, Ct = element_tangents(belt, E, Ed)
+    W = iteration_matrix(par.M, conn, Kt, Ct, h * th, h * h * th * th)
+    if not envelope_lu(W, par.first):
+        return STATUS_DIVERGED, y
+    first = par.first
+    # right-hand side h f - h^2 theta K_t v, K_t v element by element
+    r = np.empty((nq, 1))
+    for i in range(nq):
+        r[i, 0] = h * f[i]
+    Ev = gather_elements(v, conn)
+    c2 = h * h * th
+    for j in range(conn.shape[0]):
+        a0 = 4 * conn[j, 0]
+        b0 = 4 * conn[j, 1]
+        for rr in range(8):
+            s = 0.0
+            for cc in range(8):
+                s += Kt[j, rr, cc] * Ev[j, cc]
+            gr = a0 + rr if rr < 4 else b0 + rr - 4
+            r[gr, 0] -= c2 * s
+    envelope_solve(W, first, r)
+    v_free = v + r[:, 0]
+    torque = tq_th + gravity_torque(ang, pul.ecc, pul.mass, pul.g)
+    om_free = np.empty(npul)
+    for k in range(npul):
+        om_free[k] = om[k] + h * torque[k] / pul.J_P[k] if pul.free[k] else om_next[k]
+    v_new = v_free
+    om_new = om_free.copy()
+    tq_imp = np.zeros(npul)
+    par.last_pulley[:] = -1
+    par.last_PN[:] = 0.0
+    par.last_PT[:] = 0.0
+    par.last_UT[:] = 0.0
+    par.last_h[0] = h
+    if con.enabled:
+        kin0 = contact_kinematics(con, par.pulleys_la, E, Ed, ang, om)
+        la = par.lookahead
+        pen = 0.0
+        for p in range(kin0.active.shape[0]):
+            if kin0.active[p]:
+                pen = max(pen, -(kin0.g_all[p] + la))
+        cnt[C_MAX_PENETRATION] = max(cnt[C_MAX_PENETRATION], pen)
+        n0 = kin0.idx.shape[0]
+        if n0 > 0:
+            hi0, hv0 = point_columns(con, conn, kin0.idx, kin0.m)
+            nk = 0
+            keep = np.empty(n0, dtype=np.int64)
+            for i in range(n0):
+                uN = _dot_cols(hi0, hv0, i, v_free) + kin0.armN[i] * om_free[kin0.pulley[i]]
+                if kin0.gN[i] + la + h * min(uN, 0.0) <= 0.0:
+                    keep[nk] = i
+                    nk += 1
+            kin = _subset(kin0, keep[:nk])
+            nc = nk
+            if nc > 0:
+                hiN, hvN = point_columns(con, conn, kin.idx, kin.m)
+                hiT, hvT = point_columns(con, conn, kin.idx, kin.t)
+                n2 = 2 * nc
+                hi = np.empty((n2, 8), dtype=np.int64)
+                hv = np.empty((n2, 8))
+                arm = np.empty(n2)
+                kk = np.empty(n2, dtype=np.int64)
+                for i in range(nc):
+                    for a in range(8):
+                        hi[i, a] = hiN[i, a]
+                        hv[i, a] = hvN[i, a]
+                        hi[nc + i, a] = hiT[i, a]
+                        hv[nc + i, a] = hvT[i, a]
+                    arm[i] = kin.armN[i]
+                    arm[nc + i] = kin.armT[i]
+                    kk[i] = kin.pulley[i]
+                    kk[nc + i] = kin.pulley[i]
+                WH = np.zeros((nq, n2))
+                for c in range(n2):
+                    for a in range(8):
+                        WH[hi[c, a], c] += hv[c, a]
+                envelope_solve(W, first, WH)
+                D = np.empty((n2, n2))
+                for rr in range(n2):
+                    for c in range(n2):
+                        s = 0.0
+                        for a in range(8):
+                            s += hv[rr, a] * WH[hi[rr, a], c]
+                        D[rr, c] = s
+                for rr in range(n2):
+                    k = kk[rr]
+                    if pul.free[k]:
+                        g = arm[rr] / pul.J_P[k]
+                        for c in range(n2):
+                            if kk[c] == k:
+                                D[rr, c] += g * arm[c]
+                Uf = np.empty(n2)
+                for rr in range(n2):
+                    Uf[rr] = _dot_cols(hi, hv, rr, v_free) + arm[rr] * om_free[kk[rr]]
+                mu = np.empty(nc)
+                for i in range(nc):
+                    p = kin.idx[i]
+                    stuck = data.memN[p] and data.memH[p] and not data.memK[p]
+                    mu[i] = pul.mu0[kin.pulley[i]] if stuck else pul.mu[kin.pulley[i]]
+                # mechanical block, x = [P_N, P_H01, kappa_2] with P_T = P_H01 - mu P_N
+                size = 3 * nc
+                A = np.empty((n2, n2))
+                for rr in range(n2):
+                    for c in range(nc):
+                        A[rr, c] = D[rr, c] - D[rr, nc + c] * mu[c]
+                        A[rr, nc + c] = D[rr, nc + c]
+                b = np.zeros(size)
+                for i in range(nc):
+                    b[i] = Uf[i] + par.gamma * (kin.gN[i] + la) / h
+                    b[nc + i] = Uf[nc + i]
+                dsc = np.ones(size)
+                for rr in range(n2):
+                    dsc[rr] = 1.0 / math.sqrt(max(A[rr, rr], 1e-300))
+                Am = np.empty((n2, n2))
+                mx = 0.0
+                for rr in range(n2):
+                    for c in range(n2):
+                        Am[rr, c] = A[rr, c] * dsc[rr] * dsc[c]
+                        mx = max(mx, abs(Am[rr, c]))
+                for i in range(nc):
+                    mx = max(mx, abs(dsc[nc + i]))
+                    mx = max(mx, abs(2.0 * mu[i] * dsc[i]))
+                bs = dsc * b
+                guess = np.empty(size, dtype=np.bool_)
+                for i in range(nc):
+                    p = kin.idx[i]
+                    guess[i] = data.memN[p]
+                    guess[nc + i] = data.memH[p]
+                    guess[2 * nc + i] = data.memK[p]
+                ar = np.arange(nc)
+                prob = ScaledLCP(b, dsc, Am, bs, guess, mx, (nc, nc, ar, mu.copy()))
+                z = np.zeros(nc)
+                sets_ = ContactSets(np.empty(0, dtype=np.int64), ar, ar.copy(), np.zeros(nc, dtype=np.bool_), z,
+                                    np.ones(nc, dtype=np.bool_), z.copy(), mu.copy(), mu.copy())
+                sol = solve_lcp(prob, sets_, kin, par.contact_lcp, pul, data)
+                cnt[C_LCP_SOLVES] += 1
+                cnt[C_MAX_LCP_SIZE] = max(cnt[C_MAX_LCP_SIZE], sol.size)
+                if not sol.ok:
+                    return STATUS_LCP_FAILED, y
+                forces = contact_apply(sol, sets_, kin, con, belt, nq, npul, data)
+                cnt[C_MAX_LCP_RESIDUAL] = max(cnt[C_MAX_LCP_RESIDUAL], forces.resid)
+                dv = forces.gen.reshape((nq, 1)).copy()
+                envelope_solve(W, first, dv)
+                v_new = v_free + dv[:, 0]
+                for k in range(npul):
+                    tq_imp[k] = forces.torque[k]
+                    if pul.free[k]:
+                        om_new[k] = om_free[k] + tq_imp[k] / pul.J_P[k]
+                for i in range(nc):
+                    p = kin.idx[i]
+                    par.last_pulley[p] = kin.pulley[i]
+                    par.last_PN[p] = forces.lamN[i]
+                    par.last_PT[p] = forces.lamT[i]
+                    par.last_mu[p] = mu[i]
+                    par.last_UT[p] = _dot_cols(hiT, hvT, i, v_new) + kin.armT[i] * om_new[kin.pulley[i]]
+    for k in range(npul):
+        par.last_torque[k] = tq_imp[k]
+    y_new = np.empty(y.shape[0])
+    for i in range(nq):
+        y_new[i] = q[i] + h * ((1.0 - th) * v[i] + th * v_new[i])
+        y_new[nq + i] = v_new[i]
+    for k in range(npul):
+        y_new[2 * nq + k] = ang[k] + h * ((1.0 - th) * om[k] + th * om_new[k])
+        y_new[2 * nq + npul + k] = om_new[k]
+    if not np.all(np.isfinite(y_new)):
+        return STATUS_DIVERGED, y
+    return STATUS_OK, y_new
+
+
+@njit(**JIT)
+def moreau_steps(model, data, y, t0, h, k0, k1, par):
+    """Steps k0+1 .. k1 (times t0 + k h), as :func:`~beltdrive.engine.integrate.rk4_steps`, with
+    the settings ``par``.  Returns ``(k, y, status)``."""
+    for k in range(k0 + 1, k1 + 1):
+        st, y_new = moreau_step(model, data, par, t0 + (k - 1) * h, y, h)
+        if st != STATUS_OK:
+            return k - 1, y, st
+        y = y_new
+    return k1, y, STATUS_OK
+
+
+def moreau_stepper(par: MoreauParams):
+    """A stepper with the signature of :func:`~beltdrive.engine.integrate.rk4_steps`
+    ``(model, data, y, t0, h, k0, k1) -> (k, y, status)`` over the settings ``par``."""
+
+    def steps(model, data, y, t0, h, k0, k1):
+        return moreau_steps(model, data, y, t0, h, k0, k1, par)
+
+    return steps
+
+
+# --------------------------------------------------------------------------- Python side
+
+@dataclass
+class MoreauSystem(System):
+    """A :class:`~beltdrive.engine.system.System` integrated by Moreau-Jean: its settings
+    ``par`` and the stepper; a sample records the contact forces and torques of the last step
+    (impulses / h), not the acceleration-level evaluation of RK4."""
+
+    par: MoreauParams | None = None
+
+    @property
+    def stepper(self):
+        return moreau_stepper(self.par)
+
+    def copy(self) -> "MoreauSystem":
+        par = self.par._replace(**{k: getattr(self.par, k).copy() for k in _LAST_FIELDS})
+        return replace(self, data=self.data.copy(), par=par)
+
+    def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
+        from .output import point_lengths, sample, wrap_angles
+
+        rec = sample(self, t, y, bp_xi, record_nodes)
+        par = self.par
+        h = float(par.last_h[0])
+        model = self.model
+        pul = model.pulleys
+        y = np.ascontiguousarray(y, dtype=float)
+        p, pd, theta, omega = self.split(y)
+        om, alpha, tq_ext = prescribed(pul, model.profiles, float(t), omega.copy())
+        belt_torque = par.last_torque / h if h > 0 else np.zeros_like(par.last_torque)
+        rec["belt_torque_Nm"] = belt_torque.copy()
+        rec["drive_torque_Nm"] = joint_torques(pul, np.ascontiguousarray(theta), alpha, tq_ext, belt_torque)
+        if not self.has_contact:
+            return rec
+        conn = model.belt.conn
+        E = gather_elements(p, conn)
+        Ed = gather_elements(pd, conn)
+        kin = contact_kinematics(model.contact, par.pulleys_la, E, Ed, np.ascontiguousarray(theta), om)
+        on = (par.last_pulley >= 0) & (par.last_PN > 0.0)
+        P = on.shape[0]
+        lN = np.where(on, par.last_PN / h, 0.0) if h > 0 else np.zeros(P)
+        lT = np.where(on, par.last_PT / h, 0.0) if h > 0 else np.zeros(P)
+        stick = np.abs(par.last_PT) < par.last_mu * par.last_PN * (1.0 - STICK_MARGIN)
+        ang = np.full(P, np.nan)
+        ang[kin.idx] = wrap_angles(self, kin)
+        ang = np.where(on, ang, np.nan)
+        length = point_lengths(self, E, kin.active)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fN = np.where(on, lN / length, 0.0)
+            fT = np.where(on, lT / length, 0.0)
+        rec.update({
+            "contact_pulley": np.where(on, par.last_pulley, -1),
+            "contact_wrap_angle_rad": ang,
+            "contact_set": np.where(on, np.where(stick, SET_STICKING, SET_SLIDING), SET_OPEN),
+            "lambda_N_N": lN,
+            "lambda_T_N": lT,
+            "f_N_N_m": fN,
+            "f_T_N_m": fT,
+            "gT_dot_m_s": np.where(on, par.last_UT, np.nan),
+        })
+        return rec
+
+
+_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_torque", "last_h")
+
+
+def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:
+    """``system`` integrated by Moreau-Jean with ``theta`` (default: the drive's
+    ``solver.theta``)."""
+    th = system.drive.solver.theta if theta is None else theta
+    fields = {f.name: getattr(system, f.name) for f in dataclasses.fields(System)}
+    fields["engine"] = "compiled"
+    return MoreauSystem(**fields, par=moreau_params(system, theta=th))
