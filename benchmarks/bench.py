@@ -31,6 +31,13 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
    cost per right-hand side and per simulated second over a short interval; the exponents fitted
    from 40 to 160 elements.
 
+7. **Moreau-Jean** (issue 10, ``examples/cepon2009_moreau.toml``): the full 1.5 s run (median of
+   ``--full-runs``), its steady results against the RK4 full run of the same invocation, the
+   speed-up, the cost per step at the steady state, and the scaling rows (20-160 elements: cost
+   per step after 0.05 s from rest, cost per simulated second at the example's step, exponent
+   fitted from 40 to 160).  ``--moreau-only`` runs this part alone (with one RK4 full run for the
+   comparison unless ``--full-runs 0``).
+
 Writes ``benchmarks/results.json`` and prints Markdown tables.  ``--quick`` skips the full runs
 (steady state then from a 0.4 s run) and the trajectory.
 """
@@ -74,6 +81,7 @@ from beltdrive.stability import stable_step  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "cepon2009_steady.toml"
+EXAMPLE_MJ = ROOT / "examples" / "cepon2009_moreau.toml"
 REFERENCE = Path(__file__).resolve().parent / "reference_summary.json"
 RESULTS = Path(__file__).resolve().parent / "results.json"
 
@@ -554,6 +562,108 @@ def reference_run() -> None:
 
 
 # --------------------------------------------------------------------------- report
+def _steady(summary: dict) -> dict:
+    """Driver torque, span tensions and speed loss of a two-pulley summary."""
+    return {"driver_torque_Nm": summary["pulleys"]["driver"]["torque_mean_Nm"],
+            **{f"span_{s['from']}_{s['to']}_N": s["tension_mean_N"] for s in summary["spans"]},
+            "speed_loss_rad_s": summary["speed_loss_rad_s"]}
+
+
+def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
+    """Full runs of the Moreau-Jean example; steady results against the RK4 full run."""
+    from beltdrive.engine.moreau_system import with_moreau
+    from beltdrive.kernel_cache import prepare
+
+    drive = load_drive(EXAMPLE_MJ)
+    c0 = time.perf_counter()
+    prepare(with_moreau(build(drive)), announce=False)
+    warm_s = time.perf_counter() - c0
+    walls, cpus, outcome = [], [], None
+    for i in range(n_runs):
+        sysm = with_moreau(build(drive))
+        c0 = time.process_time()
+        out = simulate(drive, system=sysm, progress=False)
+        cpus.append(time.process_time() - c0)
+        walls.append(out.integration.wall_time_s)
+        log(f"  Moreau-Jean full run {i + 1}/{n_runs}: {walls[-1]:.1f} s wall, {cpus[-1]:.1f} s processor, "
+            f"status {out.summary['status']}, load {os.getloadavg()[0]:.2f}")
+        outcome = outcome or out
+    s = outcome.summary
+    res = {"elements": drive.belt.elements, "t_end_s": s["t_end_s"], "step_s": drive.solver.step_s,
+           "theta": drive.solver.theta, "steps": s["performance"]["steps"],
+           "median_wall_s": statistics.median(walls), "walls_s": walls, "median_cpu_s": statistics.median(cpus),
+           "cpus_s": cpus, "us_per_step": statistics.median(walls) / s["performance"]["steps"] * 1e6,
+           "load_s": warm_s, "status": s["status"], "contact": s["contact"], "steady": _steady(s)}
+    if rk4_full is not None:
+        ref = _steady(rk4_full["summary"])
+        res["rk4_steady"] = ref
+        res["rel_diff_vs_rk4"] = {k: (res["steady"][k] - v) / abs(v) for k, v in ref.items()}
+        res["speedup_vs_rk4"] = rk4_full["median_wall_s"] / res["median_wall_s"]
+    return res
+
+
+def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200) -> dict:
+    """Cost per Moreau-Jean step of the example with ``elements`` elements, timed over
+    ``timed_steps`` steps after ``t_spin`` s from rest, and per simulated second at its step."""
+    from beltdrive.engine.moreau_system import with_moreau
+
+    rows = []
+    for n in elements:
+        data = tomllib.loads(EXAMPLE_MJ.read_text())
+        data["belt"]["elements"] = n
+        drive = parse_drive(data)
+        h = drive.solver.step_s
+        sysm = with_moreau(build(drive))
+        stepper = sysm.stepper
+        n_spin = int(round(t_spin / h))
+        k, y, st = stepper(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, n_spin)
+        c0 = time.process_time()
+        w0 = time.perf_counter()
+        k, y, st = stepper(sysm.model, sysm.data, y, 0.0, h, n_spin, n_spin + timed_steps)
+        wall = time.perf_counter() - w0
+        cpu = time.process_time() - c0
+        us = wall / timed_steps * 1e6
+        cnt = sysm.contact_counters()
+        rows.append({"elements": n, "step_s": h, "status": int(st), "us_per_step": us,
+                     "cpu_us_per_step": cpu / timed_steps * 1e6, "wall_per_simulated_s": us * 1e-6 / h,
+                     "cpu_per_simulated_s": cpu / timed_steps / h, "max_lcp_size": cnt["max_lcp_size"],
+                     "lemke_calls": cnt["lemke_calls"]})
+        log(f"  Moreau-Jean {n} elements: {us:.0f} us/step ({rows[-1]['cpu_us_per_step']:.0f} processor), "
+            f"{rows[-1]['wall_per_simulated_s']:.3g} s per simulated s, LCP size {cnt['max_lcp_size']}")
+    sel = [r for r in rows if r["elements"] >= 40]
+    return {"rows": rows,
+            "simulated_s_exponent": fit_exponent([r["elements"] for r in sel], [r["wall_per_simulated_s"] for r in sel]),
+            "cpu_simulated_s_exponent": fit_exponent([r["elements"] for r in sel],
+                                                     [r["cpu_per_simulated_s"] for r in sel])}
+
+
+def markdown_moreau(mj: dict) -> str:
+    L = ["", "Moreau-Jean (issue 10):", "", "| quantity | value |", "|---|---|"]
+    fr = mj.get("full_run")
+    if fr:
+        L.append(f"| full run, {fr['elements']} elements, step {fr['step_s']:g} s, theta {fr['theta']:g}, "
+                 f"0-{fr['t_end_s']:g} s ({fr['steps']} steps), median of {len(fr['walls_s'])} | "
+                 f"{fr['median_wall_s']:.2f} s wall ({fr['median_cpu_s']:.2f} s processor), "
+                 f"{fr['us_per_step']:.0f} us/step |")
+        L.append(f"| LCP failures / Lemke calls / max penetration | {fr['contact']['lcp_failures']} / "
+                 f"{fr['contact']['lemke_calls']} / {fr['contact']['max_penetration_m']:.3g} m |")
+        if "speedup_vs_rk4" in fr:
+            L.append(f"| speed-up vs RK4 (same invocation) | {fr['speedup_vs_rk4']:.1f}x |")
+            for k, v in fr["rel_diff_vs_rk4"].items():
+                L.append(f"| {k} vs RK4 | {fr['steady'][k]:.5g} vs {fr['rk4_steady'][k]:.5g} ({100 * v:+.2f} %) |")
+    sc = mj.get("scaling")
+    if sc:
+        L += ["", "| elements | step [s] | us per step (wall / processor) | s per simulated s (wall / processor) | "
+              "max LCP size | Lemke calls |", "|---|---|---|---|---|---|"]
+        for r in sc["rows"]:
+            L.append(f"| {r['elements']} | {r['step_s']:.3g} | {r['us_per_step']:.0f} / {r['cpu_us_per_step']:.0f} | "
+                     f"{r['wall_per_simulated_s']:.3g} / {r['cpu_per_simulated_s']:.3g} | {r['max_lcp_size']} | "
+                     f"{r['lemke_calls']} |")
+        L.append(f"\nExponent of the cost per simulated second (40-160 elements), wall / processor: "
+                 f"{sc['simulated_s_exponent']:.2f} / {sc['cpu_simulated_s_exponent']:.2f}.")
+    return "\n".join(L)
+
+
 def markdown(res: dict) -> str:
     L = []
     fr = res.get("full_run")
@@ -622,8 +732,30 @@ def main(argv=None) -> int:
                     help="redo the full reference run into benchmarks/reference_summary.json and stop")
     ap.add_argument("--compare-only", action="store_true",
                     help="recompare the full run in --out with benchmarks/reference_summary.json and reprint")
+    ap.add_argument("--moreau-only", action="store_true",
+                    help="only the Moreau-Jean part (and one RK4 full run to compare, unless --full-runs 0)")
+    ap.add_argument("--moreau-elements", type=int, nargs="*", default=[20, 40, 80, 160],
+                    help="element counts of the Moreau-Jean scaling rows")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
+    if args.moreau_only:
+        res = {"machine": {"processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
+                           "threads": 1, "load_average_at_start": os.getloadavg()[0]},
+               "date": time.strftime("%Y-%m-%d %H:%M"), "moreau_jean": {}}
+        rk4_full = None
+        if args.full_runs > 0:
+            log("RK4 full run (for the comparison) ...")
+            rk4_full, _ = full_runs(1)
+            res["rk4_full_run"] = {k: v for k, v in rk4_full.items() if k != "summary"}
+            log("Moreau-Jean full runs ...")
+            res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, rk4_full)
+        log("Moreau-Jean scaling ...")
+        res["moreau_jean"]["scaling"] = moreau_scaling(tuple(args.moreau_elements))
+        res["machine"]["load_average_at_end"] = os.getloadavg()[0]
+        args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
+        print(markdown_moreau(res["moreau_jean"]))
+        log(f"written {args.out}")
+        return 0
     if args.reference_run:
         reference_run()
         return 0
@@ -684,9 +816,13 @@ def main(argv=None) -> int:
     res["cpu_rhs_scaling_exponent"] = sc["cpu_rhs_exponent"]
     res["cpu_simulated_s_scaling_exponent"] = sc["cpu_simulated_s_exponent"]
     res["typical_rhs_scaling_exponent"] = sc["typical_rhs_exponent"]
+    log("Moreau-Jean ...")
+    res["moreau_jean"] = {"scaling": moreau_scaling(tuple(args.moreau_elements))}
+    if args.full_runs > 0:
+        res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, res["full_run"])
     res["machine"]["load_average_at_end"] = os.getloadavg()[0]
     args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
-    print(markdown(res))
+    print(markdown(res) + markdown_moreau(res["moreau_jean"]))
     log(f"written {args.out}")
     return 0
 

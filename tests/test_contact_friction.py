@@ -6,17 +6,20 @@ is N = 2 pi (T - m' v^2) (m' mass per deformed length, v belt speed), so it foll
 while the required tangential force m_b R alpha_p stays below mu0 N and slides with the
 kinetic friction mu N (angular acceleration mu N / (m_b R)) above it.  The pulley's speed is a
 table: acceleration 0.5 alpha_crit, then 3 alpha_crit, then constant speed; the belt must stick,
-slip, then catch up and stick again at the predicted time.
+slip, then catch up and stick again at the predicted time.  The test runs with RK4 and with
+Moreau-Jean (issue 10).
 """
 
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from beltdrive.engine import SaveAt, build, integrate
 from beltdrive.engine.build import contact_model
 from beltdrive.engine.constants import KIND_SPEED, SET_SLIDING, SET_STICKING
 from beltdrive.engine.model import Layout, PulleyModel, new_data
+from beltdrive.engine.moreau_system import with_moreau
 from beltdrive.engine.profiles import encode
 from beltdrive.model import Table, parse_drive
 from beltdrive.results import Recorder
@@ -62,7 +65,14 @@ def _belt_omega(sysm, y):
     return float(np.mean((r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0]) / np.sum(r**2, axis=1)))
 
 
-def test_ring_sticks_slips_and_sticks_again():
+#: (integrator, step [s], steps between samples): RK4 at the step of this test, Moreau-Jean
+#: (issue 10) at 5e-5 s (ten RK4 steps; at 1e-4 s its first slip step still carries the static
+#: cone mu0, see engine/moreau.py, and the slip check of t1 + 1e-4 s fails); both sample every 5e-5 s
+METHODS = [("rk4", 5e-6, 10), ("moreau_jean", 5e-5, 1)]
+
+
+@pytest.mark.parametrize("method, step, every", METHODS, ids=[m[0] for m in METHODS])
+def test_ring_sticks_slips_and_sticks_again(method, step, every):
     mu, mu0 = 0.10, 0.12
     rhoA = 1036.0 * 1e-4
     from beltdrive.geometry import stretch_from_tension
@@ -76,6 +86,10 @@ def test_ring_sticks_slips_and_sticks_again():
     w2 = w1 + 3.0 * alpha_crit * (t2 - t1)
     prof = Table(type="table", time_s=[0.0, t1, t2, 1.0], value=[0.0, w1, w2, w2])
     sysm, _, _ = _ring_on_pulley(prof, mu=mu, mu0=mu0)
+    stepper = None
+    if method == "moreau_jean":
+        sysm = with_moreau(sysm, theta=0.5)
+        stepper = sysm.stepper
     rec = Recorder(sysm, record_nodes=False)
     ts, om_b, stick_frac, slide_frac, sumN, sumT = [], [], [], [], [], []
 
@@ -90,7 +104,7 @@ def test_ring_sticks_slips_and_sticks_again():
         sumN.append(rec.data["lambda_N_N"][-1].sum())
         sumT.append(rec.data["lambda_T_N"][-1].sum())
 
-    res = integrate(sysm.model, sysm.data, sysm.y0, t_end, 5e-6, SaveAt(every=10), sample)
+    res = integrate(sysm.model, sysm.data, sysm.y0, t_end, step, SaveAt(every=every), sample, stepper=stepper)
     assert res.success, res.message
     assert sysm.contact_counters()["lcp_failures"] == 0
     ts, om_b, stick_frac, slide_frac, sumN, sumT = map(np.array, (ts, om_b, stick_frac, slide_frac, sumN, sumT))

@@ -61,8 +61,8 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     """
     sysm = system if system is not None else build(drive)
     sol = drive.solver
-    if sol.integrator == "moreau_jean" and system is None:
-        from .engine.moreau import with_moreau
+    if sol.integrator == "moreau_jean" and hasattr(sysm, "model") and not hasattr(sysm, "stepper"):
+        from .engine.moreau_system import with_moreau
 
         sysm = with_moreau(sysm)
     t_end = sol.t_end_s if t_end is None else t_end

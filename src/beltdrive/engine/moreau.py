@@ -35,7 +35,8 @@ impact set, no velocity tolerance), solved by the engine's policy
 (:func:`~beltdrive.engine.lcp.solve.solve_lcp`: warm start from the previous basis, Lemke,
 retry; every solution checked) and turned into impulses by
 :func:`~beltdrive.engine.contact.contact_apply`.  A sticking point ends the step with U_T+ = 0 to
-solver precision.  Choices (documented in the README):
+solver precision.  :mod:`beltdrive.engine.moreau_system` is the Python side (a system whose
+samples record the impulses).  Choices (documented in the README):
 
 * impacts: restitution 0; the penalty law of I_S (Eq. 29) is not used;
 * mu0 != mu: a point's cone is mu0 where its previous LCP solution stuck (the warm-start memory
@@ -45,27 +46,22 @@ solver precision.  Choices (documented in the README):
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .belt import belt_forces, gather_elements, skyline_envelope
-from .bodies import gravity_torque, joint_torques, prescribed
+from .bodies import gravity_torque, prescribed
 from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
-                        SET_OPEN, SET_SLIDING, SET_STICKING, STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK,
-                        STICK_MARGIN)
+                        STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
 from .contact import Kinematics, contact_apply, contact_kinematics
 from .lcp.assemble import ContactSets, ScaledLCP
 from .lcp.solve import solve_lcp
-from .system import System
 from .tangent import assemble_dense, element_tangents, envelope_lu, envelope_solve, iteration_matrix
 
-__all__ = ["MoreauParams", "moreau_params", "point_columns", "moreau_step", "moreau_steps", "moreau_stepper",
-           "MoreauSystem", "with_moreau"]
+__all__ = ["MoreauParams", "moreau_params", "point_columns", "moreau_step", "moreau_steps", "moreau_stepper"]
 
 
 class MoreauParams(NamedTuple):
@@ -76,7 +72,9 @@ class MoreauParams(NamedTuple):
     ``last_*`` (P,) hold the last step's contact impulses per material point [N s]
     (``last_pulley`` -1: not in the contact problem), relative tangential velocity at the end of
     the step [m/s], cone; ``last_torque`` (npul,) the belt's torque impulse on each pulley
-    [N m s], ``last_h`` [s] the step (for the output: forces = impulses / h)."""
+    [N m s], ``last_h`` [s] the step; ``acc_PN``, ``acc_PT``, ``acc_torque`` the impulses summed
+    since the output last read them, over ``acc_time`` [s] (the output's forces: their mean over
+    the output interval, sum / time)."""
 
     theta: float
     gamma: float
@@ -92,6 +90,10 @@ class MoreauParams(NamedTuple):
     last_mu: np.ndarray
     last_torque: np.ndarray
     last_h: np.ndarray
+    acc_PN: np.ndarray
+    acc_PT: np.ndarray
+    acc_torque: np.ndarray
+    acc_time: np.ndarray
 
 
 def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: float = 2e-3) -> MoreauParams:
@@ -109,7 +111,8 @@ def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: f
                         contact_lcp=model.contact._replace(structured=False),
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
                         last_UT=np.zeros(P), last_mu=np.zeros(P), last_torque=np.zeros(model.layout.npul),
-                        last_h=np.zeros(1))
+                        last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
+                        acc_torque=np.zeros(model.layout.npul), acc_time=np.zeros(1))
 
 
 @njit(**JIT)
@@ -324,8 +327,12 @@ def moreau_step(model, data, par, t, y, h):
                     par.last_PT[p] = forces.lamT[i]
                     par.last_mu[p] = mu[i]
                     par.last_UT[p] = _dot_cols(hiT, hvT, i, v_new) + kin.armT[i] * om_new[kin.pulley[i]]
+                    par.acc_PN[p] += forces.lamN[i]
+                    par.acc_PT[p] += forces.lamT[i]
     for k in range(npul):
         par.last_torque[k] = tq_imp[k]
+        par.acc_torque[k] += tq_imp[k]
+    par.acc_time[0] += h
     y_new = np.empty(y.shape[0])
     for i in range(nq):
         y_new[i] = q[i] + h * ((1.0 - th) * v[i] + th * v_new[i])
@@ -358,78 +365,3 @@ def moreau_stepper(par: MoreauParams):
         return moreau_steps(model, data, y, t0, h, k0, k1, par)
 
     return steps
-
-
-# --------------------------------------------------------------------------- Python side
-
-@dataclass
-class MoreauSystem(System):
-    """A :class:`~beltdrive.engine.system.System` integrated by Moreau-Jean: its settings
-    ``par`` and the stepper; a sample records the contact forces and torques of the last step
-    (impulses / h), not the acceleration-level evaluation of RK4."""
-
-    par: MoreauParams | None = None
-
-    @property
-    def stepper(self):
-        return moreau_stepper(self.par)
-
-    def copy(self) -> "MoreauSystem":
-        par = self.par._replace(**{k: getattr(self.par, k).copy() for k in _LAST_FIELDS})
-        return replace(self, data=self.data.copy(), par=par)
-
-    def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
-        from .output import point_lengths, sample, wrap_angles
-
-        rec = sample(self, t, y, bp_xi, record_nodes)
-        par = self.par
-        h = float(par.last_h[0])
-        model = self.model
-        pul = model.pulleys
-        y = np.ascontiguousarray(y, dtype=float)
-        p, pd, theta, omega = self.split(y)
-        om, alpha, tq_ext = prescribed(pul, model.profiles, float(t), omega.copy())
-        belt_torque = par.last_torque / h if h > 0 else np.zeros_like(par.last_torque)
-        rec["belt_torque_Nm"] = belt_torque.copy()
-        rec["drive_torque_Nm"] = joint_torques(pul, np.ascontiguousarray(theta), alpha, tq_ext, belt_torque)
-        if not self.has_contact:
-            return rec
-        conn = model.belt.conn
-        E = gather_elements(p, conn)
-        Ed = gather_elements(pd, conn)
-        kin = contact_kinematics(model.contact, par.pulleys_la, E, Ed, np.ascontiguousarray(theta), om)
-        on = (par.last_pulley >= 0) & (par.last_PN > 0.0)
-        P = on.shape[0]
-        lN = np.where(on, par.last_PN / h, 0.0) if h > 0 else np.zeros(P)
-        lT = np.where(on, par.last_PT / h, 0.0) if h > 0 else np.zeros(P)
-        stick = np.abs(par.last_PT) < par.last_mu * par.last_PN * (1.0 - STICK_MARGIN)
-        ang = np.full(P, np.nan)
-        ang[kin.idx] = wrap_angles(self, kin)
-        ang = np.where(on, ang, np.nan)
-        length = point_lengths(self, E, kin.active)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            fN = np.where(on, lN / length, 0.0)
-            fT = np.where(on, lT / length, 0.0)
-        rec.update({
-            "contact_pulley": np.where(on, par.last_pulley, -1),
-            "contact_wrap_angle_rad": ang,
-            "contact_set": np.where(on, np.where(stick, SET_STICKING, SET_SLIDING), SET_OPEN),
-            "lambda_N_N": lN,
-            "lambda_T_N": lT,
-            "f_N_N_m": fN,
-            "f_T_N_m": fT,
-            "gT_dot_m_s": np.where(on, par.last_UT, np.nan),
-        })
-        return rec
-
-
-_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_torque", "last_h")
-
-
-def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:
-    """``system`` integrated by Moreau-Jean with ``theta`` (default: the drive's
-    ``solver.theta``)."""
-    th = system.drive.solver.theta if theta is None else theta
-    fields = {f.name: getattr(system, f.name) for f in dataclasses.fields(System)}
-    fields["engine"] = "compiled"
-    return MoreauSystem(**fields, par=moreau_params(system, theta=th))

@@ -1,0 +1,104 @@
+"""A system integrated by Moreau-Jean (:mod:`beltdrive.engine.moreau`): its settings, its stepper,
+and samples that record the last step's contact impulses / h (kept apart from the compiled
+module so that editing it does not invalidate the compiled kernels)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .belt import gather_elements
+from .bodies import joint_torques, prescribed
+from .constants import SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
+from .contact import contact_kinematics
+from .moreau import MoreauParams, moreau_params, moreau_stepper
+from .system import System
+
+__all__ = ["MoreauSystem", "with_moreau"]
+
+@dataclass
+class MoreauSystem(System):
+    """A :class:`~beltdrive.engine.system.System` integrated by Moreau-Jean: its settings
+    ``par`` and the stepper.  A sample records, instead of RK4's acceleration-level evaluation,
+    the mean contact forces and belt torques since the previous sample (impulses summed over the
+    steps / their time: a sample of one step would alias the step-scale oscillation of the
+    theta-method), and the sets and relative velocities of the last step; it then restarts the
+    sums."""
+
+    par: MoreauParams | None = None
+
+    @property
+    def stepper(self):
+        return moreau_stepper(self.par)
+
+    def copy(self) -> "MoreauSystem":
+        par = self.par._replace(**{k: getattr(self.par, k).copy() for k in _LAST_FIELDS})
+        return replace(self, data=self.data.copy(), par=par)
+
+    def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
+        from .output import point_lengths, sample, wrap_angles
+
+        rec = sample(self, t, y, bp_xi, record_nodes)
+        par = self.par
+        dt = float(par.acc_time[0])
+        acc_torque = par.acc_torque.copy()
+        acc_PN = par.acc_PN.copy()
+        acc_PT = par.acc_PT.copy()
+        for a in (par.acc_PN, par.acc_PT, par.acc_torque, par.acc_time):
+            a[:] = 0.0
+        model = self.model
+        pul = model.pulleys
+        y = np.ascontiguousarray(y, dtype=float)
+        p, pd, theta, omega = self.split(y)
+        om, alpha, tq_ext = prescribed(pul, model.profiles, float(t), omega.copy())
+        belt_torque = acc_torque / dt if dt > 0 else np.zeros_like(acc_torque)
+        rec["belt_torque_Nm"] = belt_torque.copy()
+        rec["drive_torque_Nm"] = joint_torques(pul, np.ascontiguousarray(theta), alpha, tq_ext, belt_torque)
+        if not self.has_contact:
+            return rec
+        conn = model.belt.conn
+        E = gather_elements(p, conn)
+        Ed = gather_elements(pd, conn)
+        on = (par.last_pulley >= 0) & (par.last_PN > 0.0)
+        P = on.shape[0]
+        # wrap angles of every point near a pulley (an edge point of the last step may no longer
+        # be a candidate at this state); point lengths over the candidates of this state
+        con_all = model.contact._replace(always=np.ones(P, dtype=np.bool_))
+        kin = contact_kinematics(con_all, par.pulleys_la, E, Ed, np.ascontiguousarray(theta), om)
+        kin_c = contact_kinematics(model.contact, par.pulleys_la, E, Ed, np.ascontiguousarray(theta), om)
+        lN = np.where(on, acc_PN / dt, 0.0) if dt > 0 else np.zeros(P)
+        lT = np.where(on, acc_PT / dt, 0.0) if dt > 0 else np.zeros(P)
+        stick = np.abs(par.last_PT) < par.last_mu * par.last_PN * (1.0 - STICK_MARGIN)
+        ang = np.full(P, np.nan)
+        ang[kin.idx] = wrap_angles(self, kin)
+        ang = np.where(on, ang, np.nan)
+        length = point_lengths(self, E, kin_c.active | on)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fN = np.where(on, lN / length, 0.0)
+            fT = np.where(on, lT / length, 0.0)
+        rec.update({
+            "contact_pulley": np.where(on, par.last_pulley, -1),
+            "contact_wrap_angle_rad": ang,
+            "contact_set": np.where(on, np.where(stick, SET_STICKING, SET_SLIDING), SET_OPEN),
+            "lambda_N_N": lN,
+            "lambda_T_N": lT,
+            "f_N_N_m": fN,
+            "f_T_N_m": fT,
+            "gT_dot_m_s": np.where(on, par.last_UT, np.nan),
+        })
+        return rec
+
+
+_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_torque", "last_h", "acc_PN", "acc_PT",
+                "acc_torque", "acc_time")
+
+
+def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:
+    """``system`` integrated by Moreau-Jean with ``theta`` (default: the drive's
+    ``solver.theta``)."""
+    th = system.drive.solver.theta if theta is None else theta
+    fields = {f.name: getattr(system, f.name) for f in dataclasses.fields(System)}
+    fields["engine"] = "compiled"
+    return MoreauSystem(**fields, par=moreau_params(system, theta=th))

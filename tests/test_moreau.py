@@ -1,0 +1,167 @@
+"""Moreau-Jean time stepping (issue 10): the compiled step (:mod:`beltdrive.engine.moreau`)
+against its dense NumPy prototype (:mod:`beltdrive.oracle.moreau`), the impulse-level LCP
+solutions (complementarity, friction interval, sticking exactly), a belt wrapped at rest
+(penetration bounded, no creep) and the drive-file keys.  The stick/slip ring test with this
+method is in ``test_contact_friction.py``; the tangents in ``test_tangent.py``.  No timing is
+asserted: speed lives in ``benchmarks/bench.py``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from beltdrive.engine import build
+from beltdrive.engine.constants import SET_STICKING
+from beltdrive.engine.moreau import moreau_steps
+from beltdrive.engine.moreau_system import with_moreau
+from beltdrive.model import load_drive, parse_drive
+from beltdrive.oracle.moreau import MoreauJeanPrototype
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+H = 1e-4
+
+
+def _drive(n_el=12, **solver):
+    d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
+    return d.model_copy(update={"belt": d.belt.model_copy(update={"elements": n_el}),
+                                "solver": d.solver.model_copy(update=solver)})
+
+
+def test_example_selects_moreau_jean():
+    d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
+    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.5
+    assert load_drive(EXAMPLES / "cepon2009_steady.toml").solver.integrator == "rk4"
+
+
+@pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),
+                                        ({"theta": 1.5}, "theta")])
+def test_bad_solver_keys_are_refused(bad, field):
+    base = {"belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1e8, "area_m2": 1e-4, "inertia_m4": 2e-10,
+                     "elements": 8, "natural_length_m": 1.0, "ring": {"center_m": [0, 0], "radius_m": 0.16}},
+            "solver": {"step_s": 1e-4, "t_end_s": 0.01, **bad}}
+    with pytest.raises(Exception) as e:
+        parse_drive(base)
+    assert field in str(e.value)
+
+
+@pytest.fixture(scope="module")
+def running():
+    """The 12-element paper drive after 0.05 s of Moreau-Jean (driver at 10 rad/s, load ramping):
+    the compiled system and its state."""
+    sysm = with_moreau(build(_drive()))
+    k, y, st = moreau_steps(sysm.model, sysm.data, sysm.y0.copy(), 0.0, H, 0, 500, sysm.par)
+    assert st == 0 and k == 500
+    return sysm, y
+
+
+def test_compiled_step_matches_the_prototype(running):
+    """Same model, data and state: 20 steps of both agree to round-off (they take the same
+    decisions; the factorisations differ, envelope LU against LAPACK, so ~1e-12 relative per
+    step; 1e-9 allows for growth over the steps and is far below any modelling difference)."""
+    sysm, y0 = running
+    a = sysm.copy()
+    b = sysm.copy()
+    proto = MoreauJeanPrototype(b, theta=a.par.theta, gamma=a.par.gamma, lookahead_m=a.par.lookahead)
+    k, ya, st = moreau_steps(a.model, a.data, y0.copy(), 500 * H, H, 0, 20, a.par)
+    yb = y0.copy()
+    for i in range(20):
+        yb, info = proto.step(500 * H + i * H, yb, H)
+        assert info.status == 0
+    scale = np.abs(y0).max()
+    assert np.abs(ya - yb).max() <= 1e-9 * scale
+    np.testing.assert_array_equal(a.data.memN, b.data.memN)
+    np.testing.assert_array_equal(a.data.memK, b.data.memK)
+
+
+def test_impulse_lcp_solutions(running):
+    """Every step's impulses: P_N >= 0, U_N+ + g/h >= 0 and complementary; |P_T| <= mu P_N;
+    sticking points end the step with U_T+ = 0 (solver precision, no tolerance band), sliding
+    points carry P_T = -mu P_N sign(U_T+)."""
+    sysm, y0 = running
+    s = sysm.copy()
+    proto = MoreauJeanPrototype(s, theta=s.par.theta)
+    y = y0.copy()
+    n_stick = n_slide = 0
+    for i in range(15):
+        y, info = proto.step(500 * H + i * H, y, H)
+        assert info.status == 0
+        PN, PT, UN, UT, mu = info.PN, info.PT, info.UN, info.UT, info.mu
+        yN = UN + info.gN / H
+        vs = np.abs(UN).max() + np.abs(info.gN / H).max()  # velocity scale
+        ps = PN.max()  # impulse scale
+        assert PN.min() >= -1e-9 * ps
+        assert yN.min() >= -1e-8 * vs
+        assert np.abs(PN * yN).max() <= 1e-8 * ps * vs
+        assert np.all(np.abs(PT) <= mu * PN * (1 + 1e-9) + 1e-12 * ps)
+        stick = info.sets == SET_STICKING
+        on = PN > 1e-9 * ps
+        assert np.abs(UT[stick & on]).max(initial=0.0) <= 1e-8 * vs
+        slide = on & ~stick & (np.abs(UT) > 1e-8 * vs)
+        np.testing.assert_allclose(PT[slide], -mu[slide] * PN[slide] * np.sign(UT[slide]), rtol=1e-9,
+                                   atol=1e-12 * ps)
+        n_stick += int(np.sum(stick & on))
+        n_slide += int(np.sum(slide))
+    assert n_stick > 0 and n_slide > 0  # both kinds were checked
+
+
+def _at_rest(n_el=12):
+    data = _drive(n_el).model_dump(mode="json", exclude_none=True)
+    for p in data["pulleys"]:
+        p["drive"]["profile"] = {"type": "constant", "value": 0.0}
+    return parse_drive(data)
+
+
+def _angles_on_pulleys(sysm, y, nodes_on):
+    """Angle of each node about its pulley's joint, relative to the pulley's angle [rad]."""
+    nq = sysm.nq
+    pul = sysm.model.pulleys
+    xy = y[:nq].reshape(-1, 4)[:, :2]
+    out = np.empty(len(nodes_on))
+    for i, (node, k) in enumerate(nodes_on):
+        d = xy[node] - pul.P[k]
+        out[i] = np.arctan2(d[1], d[0]) - y[2 * nq + k]
+    return out
+
+
+def test_belt_wrapped_at_rest_neither_penetrates_nor_creeps():
+    """The pre-tensioned belt on two pulleys at rest (driver held at 0 rad/s, no load): the
+    penetration stays bounded far below 1e-4 m, every sticking contact ends each step with
+    U_T+ = 0 to solver precision, and nothing creeps: the wrapped nodes keep their angle
+    relative to their pulley (the free pulley and the spans still vibrate; the wrapped belt
+    turns with its pulley; nodes three or more nodes away from a wrap edge, where the spans'
+    vibration changes the strain).  A creep of 1e-6 m/s, far inside RK4's tolerance band, would
+    move a node by 6e-8 m over the 0.06 s checked; the test allows 1e-8 m."""
+    sysm = with_moreau(build(_at_rest(40)))
+    par = sysm.par
+    nq = sysm.nq
+    pul = sysm.model.pulleys
+    y = sysm.y0.copy()
+    k, y, st = moreau_steps(sysm.model, sysm.data, y, 0.0, H, 0, 300, par)  # 0.03 s: settle
+    assert st == 0
+    xy = y[:nq].reshape(-1, 4)[:, :2]
+    gaps = np.array([np.hypot(*(xy - pul.P[k]).T) - pul.radius[k] for k in range(2)])
+    on = np.abs(gaps.min(axis=0)) < 1e-4
+    inner = on.copy()
+    for sh in (1, 2, 3):  # three nodes away from a wrap edge (elastic strain changes there)
+        inner &= np.roll(on, sh) & np.roll(on, -sh)
+    nodes_on = [(i, int(np.argmin(gaps[:, i]))) for i in np.flatnonzero(inner)]
+    assert len(nodes_on) >= 8
+    a0 = _angles_on_pulleys(sysm, y, nodes_on)
+    worst_UT = 0.0
+    n_stick = 0
+    for k0 in range(300, 900):
+        k, y, st = moreau_steps(sysm.model, sysm.data, y, 0.0, H, k0, k0 + 1, par)
+        assert st == 0
+        on = (par.last_pulley >= 0) & (par.last_PN > 0)
+        stick = on & (np.abs(par.last_PT) < par.last_mu * par.last_PN * (1 - 1e-9))
+        n_stick += int(stick.sum())
+        worst_UT = max(worst_UT, np.abs(par.last_UT[stick]).max(initial=0.0))
+    assert n_stick > 0
+    assert worst_UT <= 1e-9  # m/s: solver precision (the belt speed scale is 0)
+    assert sysm.contact_counters()["max_penetration_m"] < 1e-4
+    assert sysm.contact_counters()["lcp_failures"] == 0
+    creep = np.abs(_angles_on_pulleys(sysm, y, nodes_on) - a0) * pul.radius[[k for _, k in nodes_on]]
+    assert creep.max() < 1e-8  # m (measured: 6e-9 three nodes from a wrap edge, 1e-11 mid-wrap)
