@@ -89,8 +89,8 @@ def test_impulse_lcp_solutions(running):
         y, info = proto.step(500 * H + i * H, y, H)
         assert info.status == 0
         PN, PT, UN, UT, mu = info.PN, info.PT, info.UN, info.UT, info.mu
-        yN = UN + info.gN / H
-        vs = np.abs(UN).max() + np.abs(info.gN / H).max()  # velocity scale
+        yN = UN + info.gN / (H * proto.theta)
+        vs = np.abs(UN).max() + np.abs(yN - UN).max()  # velocity scale
         ps = PN.max()  # impulse scale
         assert PN.min() >= -1e-9 * ps
         assert yN.min() >= -1e-8 * vs

@@ -17,15 +17,16 @@ at theta_k) / J_P plus its contact torque impulse; a speed-driven pulley has its
 at t_{k+1}.
 
 Contact.  The points and their kinematics are those of
-:func:`~beltdrive.engine.contact.contact_kinematics` at q_k, with a look-ahead: every active
-point whose gap is below ``lookahead_m`` is a candidate, and a candidate enters the contact
-problem when it is closed or would close during the step without contact impulses
-(``g_N + h min(0, U_N,free) <= 0``).  With the relative velocities at the end of the step
-``U+ = U_free + D P`` (Delassus matrix ``D = H^T W^-1 H`` plus ``arm arm' / J_P`` on free
-pulleys), the impulses solve
+:func:`~beltdrive.engine.contact.contact_kinematics` at the predictor
+``q* = q_k + h (1 - theta) v_k`` (so that ``q_{k+1} = q* + h theta v+``; the middle of the step
+for theta = 1/2), with a look-ahead: every active point whose gap is below ``lookahead_m`` is a
+candidate, and a candidate enters the contact problem when it is closed or would close during
+the step without contact impulses (``g*_N + h theta min(0, U_N,free) <= 0``).  With the
+relative velocities at the end of the step ``U+ = U_free + D P`` (Delassus matrix
+``D = H^T W^-1 H`` plus ``arm arm' / J_P`` on free pulleys), the impulses solve
 
-* Signorini with a gap-stabilising term, ``U_N+ + gamma g_N / h >= 0 _|_ P_N >= 0``
-  (gamma = 1: the gap the point would have after the step is closed to first order, a
+* Signorini with a gap-stabilising term, ``U_N+ + gamma g*_N / (h theta) >= 0 _|_ P_N >= 0``
+  (gamma = 1: the gap after the step, g*_N + h theta U_N+ to first order, is closed: a
   position-level law as Stewart-Trinkle's and Anitescu-Potra's; restitution 0);
 * planar Coulomb as complementarity: ``U_T+ = kappa_1 - kappa_2``,
   ``P_T + mu P_N >= 0 _|_ kappa_1 >= 0``, ``mu P_N - P_T >= 0 _|_ kappa_2 >= 0``;
@@ -207,7 +208,19 @@ def moreau_step(model, data, par, t, y, h):
     par.last_UT[:] = 0.0
     par.last_h[0] = h
     if con.enabled:
-        kin0 = contact_kinematics(con, par.pulleys_la, E, Ed, ang, om)
+        # contact kinematics at the predictor q* = q_k + h (1 - theta) v_k, from which the end of
+        # the step is q_{k+1} = q* + h theta v+ (the impulses act along the normals of the
+        # middle of the step for theta = 1/2; at q_k they would lag by half a step, a tangential
+        # bias of the normal force of order omega h / 2)
+        c1 = h * (1.0 - th)
+        qs = np.empty(nq)
+        for i in range(nq):
+            qs[i] = q[i] + c1 * v[i]
+        angs = np.empty(npul)
+        for k in range(npul):
+            angs[k] = ang[k] + c1 * om[k]
+        Es = gather_elements(qs, conn)
+        kin0 = contact_kinematics(con, par.pulleys_la, Es, Ed, angs, om)
         la = par.lookahead
         pen = 0.0
         for p in range(kin0.active.shape[0]):
@@ -221,7 +234,7 @@ def moreau_step(model, data, par, t, y, h):
             keep = np.empty(n0, dtype=np.int64)
             for i in range(n0):
                 uN = _dot_cols(hi0, hv0, i, v_free) + kin0.armN[i] * om_free[kin0.pulley[i]]
-                if kin0.gN[i] + la + h * min(uN, 0.0) <= 0.0:
+                if kin0.gN[i] + la + h * th * min(uN, 0.0) <= 0.0:
                     keep[nk] = i
                     nk += 1
             kin = _subset(kin0, keep[:nk])
@@ -280,7 +293,7 @@ def moreau_step(model, data, par, t, y, h):
                         A[rr, nc + c] = D[rr, nc + c]
                 b = np.zeros(size)
                 for i in range(nc):
-                    b[i] = Uf[i] + par.gamma * (kin.gN[i] + la) / h
+                    b[i] = Uf[i] + par.gamma * (kin.gN[i] + la) / (h * th)
                     b[nc + i] = Uf[nc + i]
                 dsc = np.ones(size)
                 for rr in range(n2):

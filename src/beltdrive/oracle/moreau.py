@@ -16,12 +16,13 @@ pulley takes h (applied torque at t_k + theta h + weight torque at theta_k)/J_P 
 torque impulse; a speed-driven pulley has the profile's speed at t_{k+1}.
 
 Contact (the points and kinematics of :func:`beltdrive.engine.contact.contact_kinematics`,
-taken at q_k with a look-ahead: every active point whose gap is below ``lookahead_m``): the
-relative velocities at the end of the step are ``U+ = U_free + D P`` with the Delassus matrix
-``D = H^T W^-1 H`` (+ arm arm'/J_P of free pulleys), and the impulses solve
+taken at the predictor q* = q_k + h (1 - theta) v_k, from which q_{k+1} = q* + h theta v+, with a
+look-ahead: every active point whose gap is below ``lookahead_m``): the relative velocities at
+the end of the step are ``U+ = U_free + D P`` with the Delassus matrix ``D = H^T W^-1 H``
+(+ arm arm'/J_P of free pulleys), and the impulses solve
 
-* Signorini with a gap-stabilising term: ``U_N+ + gamma g_N / h >= 0, P_N >= 0``, complementary
-  (gamma = 1: the gap the point would have after the step, to first order, is closed: a
+* Signorini with a gap-stabilising term: ``U_N+ + gamma g*_N / (h theta) >= 0, P_N >= 0``,
+  complementary (gamma = 1: the gap after the step, to first order, is closed: a
   position-level law in the spirit of Stewart-Trinkle / Anitescu-Potra, restitution 0);
 * planar Coulomb as complementarity: ``U_T+ = kappa_1 - kappa_2``,
   ``P_T + mu P_N >= 0 _|_ kappa_1 >= 0``, ``mu P_N - P_T >= 0 _|_ kappa_2 >= 0``;
@@ -151,7 +152,9 @@ class MoreauJeanPrototype:
         gen = np.zeros(nq)
         tq_imp = np.zeros(npul)
         if con.enabled:
-            kin = contact_kinematics(con, self.pulleys_la, E, Ed, np.ascontiguousarray(ang), om)
+            c1 = h * (1.0 - th)  # kinematics at the predictor q* = q_k + h (1 - theta) v_k
+            Es = gather_elements(q + c1 * v, belt.conn)
+            kin = contact_kinematics(con, self.pulleys_la, Es, Ed, np.ascontiguousarray(ang + c1 * om), om)
             nc = kin.idx.shape[0]
             cnt = self.data.counters
             if nc:
@@ -199,7 +202,7 @@ class MoreauJeanPrototype:
         # the points that would close in this step without contact forces (and the closed ones)
         HN = point_directions(con, belt.conn, kin.idx, kin.m, nq)
         UfN = HN.T @ v_free + kin.armN * om_free[kin.pulley]
-        keep = np.flatnonzero(gN + h * np.minimum(UfN, 0.0) <= 0.0)
+        keep = np.flatnonzero(gN + h * self.theta * np.minimum(UfN, 0.0) <= 0.0)
         kin = kin._replace(**{k: getattr(kin, k)[keep] for k in KIN_POINT_FIELDS})
         gN = gN[keep]
         nc = kin.idx.shape[0]
@@ -224,7 +227,7 @@ class MoreauJeanPrototype:
         A[:, :nc] = D[:, :nc] - D[:, nc:] * mu[None, :]
         A[:, nc:] = D[:, nc:]
         b = np.zeros(3 * nc)
-        b[:nc] = UfN + self.gamma * gN / h
+        b[:nc] = UfN + self.gamma * gN / (h * self.theta)
         b[nc:2 * nc] = UfT
         dsc = np.ones(3 * nc)
         dsc[:2 * nc] = 1.0 / np.sqrt(np.maximum(np.diag(A), 1e-300))
