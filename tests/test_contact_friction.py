@@ -88,7 +88,7 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
     sysm, _, _ = _ring_on_pulley(prof, mu=mu, mu0=mu0)
     stepper = None
     if method == "moreau_jean":
-        sysm = with_moreau(sysm, theta=0.5)
+        sysm = with_moreau(sysm)
         stepper = sysm.stepper
     rec = Recorder(sysm, record_nodes=False)
     ts, om_b, stick_frac, slide_frac, sumN, sumT = [], [], [], [], [], []

@@ -21,7 +21,7 @@ from beltdrive.model import load_drive, parse_drive
 from beltdrive.oracle.moreau import MoreauJeanPrototype
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-H = 1e-4
+H = 1e-4  # the tests' step (twice the example's: shorter tests)
 
 
 def _drive(n_el=12, **solver):
@@ -32,7 +32,7 @@ def _drive(n_el=12, **solver):
 
 def test_example_selects_moreau_jean():
     d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
-    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.5
+    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.6 and d.solver.step_s == 5e-5
     assert load_drive(EXAMPLES / "cepon2009_steady.toml").solver.integrator == "rk4"
 
 

@@ -403,11 +403,12 @@ class Solver(_Strict):
     """Time integration at the fixed step ``step_s``: ``integrator = "rk4"``, classical RK4 on the
     acceleration-level LCP (Section 3.2, the paper's method, the default), or ``"moreau_jean"``,
     a theta-method with an impulse-level contact LCP per step
-    (:mod:`beltdrive.engine.moreau`, issue 10); ``theta`` is its theta (1/2: trapezoidal
-    smooth forces, 1: backward Euler), unused by RK4."""
+    (:mod:`beltdrive.engine.moreau`, issue 10, experimental); ``theta`` is its theta (1/2:
+    trapezoidal smooth forces, 1: backward Euler; default 0.6, the value validated on the
+    paper's drive: 1/2 leaves the stiff modes of the Kelvin damping ringing), unused by RK4."""
 
     integrator: Literal["rk4", "moreau_jean"] = "rk4"
-    theta: Annotated[float, Field(ge=0.5, le=1.0)] = 0.5
+    theta: Annotated[float, Field(ge=0.5, le=1.0)] = 0.6
     step_s: PosFloat
     t_end_s: PosFloat
     output_interval_s: PosFloat | None = None
