@@ -1,8 +1,10 @@
 """Command-line interface: ``beltdrive run``, ``report``, ``plot``, ``animate``, ``export``, ``analytic``,
 ``sweep``, ``reproduce``.
 
-Exit status: 0 success, 1 the simulation failed (results so far are written),
-2 invalid input, 3 no steady state exists (analytic: gross slip).
+Exit status: 0 success, 1 the simulation failed (results so far are written, with the failure
+in summary.json and the state in failure_state.npz), 2 invalid input (also a refused
+``--resume``), 3 no steady state exists (analytic: gross slip), 130 the run was interrupted by
+SIGINT (Ctrl-C), 143 by SIGTERM (results so far and a checkpoint are written).
 """
 
 from __future__ import annotations
@@ -35,6 +37,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--force", action="store_true",
                      help="replace the results already in DIR (they are kept until the new ones are written; "
                      "the figures and CSV files made from them are removed then)")
+    run.add_argument("--resume", action="store_true",
+                     help="continue the run in DIR from its last checkpoint (DIR/checkpoint.npz), appending to "
+                     "DIR/results.nc; the drive file and --t-end must be those the run was started with")
     run.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
     run.add_argument("--engine", choices=("compiled",), default="compiled",
                      help="the engine: compiled (Numba; the first run on a machine compiles it, about a "
@@ -73,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _run(args: argparse.Namespace) -> int:
     from .geometry import GeometryError
     from .model import DriveFileError, load_drive, simulator_unsupported
+    from .checkpoint import ResumeError, check_resumable
     from .outdir import OutputDirError, prepare_out_dir
     from .simulation import simulate
 
@@ -92,13 +98,27 @@ def _run(args: argparse.Namespace) -> int:
         print(f"error: {args.drive}:\n  {field}: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else Path("out") / drive.name
-    try:  # before the run (and before the kernels load): the folder is writable, its results safe
-        prepare_out_dir(out, force=args.force)
-    except OutputDirError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    if args.resume and args.force:
+        print("error: --resume and --force exclude each other (--resume continues the run in DIR, --force "
+              "replaces it)", file=sys.stderr)
         return 2
     t_end = args.t_end if args.t_end is not None else None
-    outcome = simulate(drive, out_dir=out, progress=not args.no_progress, system=system, t_end=t_end)
+    try:  # before the run (and before the kernels load): the folder is writable, its results safe
+        prepare_out_dir(out, force=args.force, resume=args.resume)
+        if args.resume:
+            check_resumable(out, drive, drive.solver.t_end_s if t_end is None else t_end)
+    except (OutputDirError, ResumeError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        outcome = simulate(drive, out_dir=out, progress=not args.no_progress, system=system, t_end=t_end,
+                           resume=args.resume)
+    except ResumeError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # before the integration (kernels compiling) or a second Ctrl-C
+        print(f"error: interrupted before the run could stop cleanly; see {out}", file=sys.stderr)
+        return 130
     s = outcome.summary
     perf = s["performance"]
     kern = f", kernels compiled in {perf['compile_time_s']:.1f} s" if perf.get("kernels_compiled") else ""
@@ -107,6 +127,13 @@ def _run(args: argparse.Namespace) -> int:
           f"results in {out}/results.nc, {out}/summary.json")
     if not outcome.success:
         print(f"error: {outcome.integration.message}", file=sys.stderr)
+        if "failure" in s:
+            print(f"  the state it stopped in is in {out}/{s['failure']['state_file']}; the failure in "
+                  f"{out}/summary.json (\"failure\")", file=sys.stderr)
+        if s["status"] == "interrupted":
+            print(f"  continue it with: beltdrive run {args.drive} --out {out} --resume"
+                  + (f" --t-end {args.t_end:g}" if args.t_end is not None else ""), file=sys.stderr)
+            return 143 if "SIGTERM" in outcome.integration.message else 130
         return 1
     return 0
 

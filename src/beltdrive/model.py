@@ -407,6 +407,12 @@ class Solver(_Strict):
     t_end_s: PosFloat
     output_interval_s: PosFloat | None = None
     progress: bool = True
+    #: the run stops when a contact point penetrates a pulley deeper than this [m]
+    #: (default: min(5e-3 m, 0.1 x the smallest pulley radius); see README, *When a run fails*)
+    max_penetration_m: PosFloat | None = None
+    #: the run stops when the belt's energy exceeds this factor times its reference (initial
+    #: energy + positive work of the pulleys on the belt + gravity allowance; README)
+    max_energy_growth: PosFloat = 10.0
 
     @model_validator(mode="after")
     def _check(self) -> "Solver":
@@ -426,6 +432,10 @@ class Output(_Strict):
     window_s: tuple[float, float] | None = None
     nodes: bool = True
     belt_points_per_element: Annotated[int, Field(ge=1, le=8)] = 1
+    #: samples held in memory before they are appended to results.nc
+    chunk_samples: Annotated[int, Field(ge=1)] = 200
+    #: wall-clock seconds between two checkpoints (DIR/checkpoint.npz); 0: at every chunk
+    checkpoint_interval_s: NonNegFloat = 60.0
 
     @field_validator("window_s")
     @classmethod

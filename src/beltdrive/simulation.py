@@ -7,21 +7,30 @@ failed status and a message.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .checkpoint import CHECKPOINT, FAILURE_STATE, Checkpoint, ResumeError, check_resumable, drive_hash, run_hash
+from .checkpoint import save as ckpt_save
+from .diagnose import Failure, Limits, Monitor, diverged_failure, lcp_failure
 from .engine.build import build
-from .engine.integrate import IntegrationResult, SaveAt, integrate
+from .engine.constants import Status
+from .engine.integrate import IntegrationResult, SaveAt, integrate, step_count
 from .engine.output import contact_summary
 from .kernel_cache import prepare as prepare_kernels
 from .model import Drive
-from .results import Recorder, write_results
+from .outdir import RUN_FILES, remove_derived
+from .results import Recorder, ResultsFile, write_results, write_summary
 
-__all__ = ["RunOutcome", "simulate", "make_summary"]
+__all__ = ["RunOutcome", "ResumeError", "simulate", "make_summary"]
 
 
 @dataclass
@@ -39,25 +48,66 @@ class RunOutcome:
         return self.recorder.dataset(attrs=_attrs(self.system.drive, self.integration))
 
 
-def _attrs(drive: Drive, res: IntegrationResult) -> dict:
+def _attrs(drive: Drive, res: IntegrationResult | None) -> dict:
     return {
         "title": f"beltdrive results for {drive.name}",
         "drive": drive.name,
-        "status": int(res.status),
-        "message": res.message,
+        "status": int(res.status) if res is not None else -1,
+        "message": res.message if res is not None else "",
         "Conventions": "CF-1.8",
         "source": "beltdrive",
         "drive_json": drive.model_dump_json(),
     }
 
 
+class _StopSignals:
+    """SIGINT and SIGTERM set a flag the run checks after every sample (a clean stop); a second
+    SIGINT raises KeyboardInterrupt.  Installed only in the main thread (a Dask worker's thread
+    keeps its process's handlers)."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self.old: dict = {}
+
+    def __enter__(self) -> "_StopSignals":
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                try:
+                    self.old[sig] = signal.signal(sig, self._handle)
+                except (ValueError, OSError):  # pragma: no cover
+                    pass
+        return self
+
+    def _handle(self, signum, frame) -> None:
+        if self.signum is not None and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.signum = signum
+
+    def __exit__(self, *exc) -> None:
+        for sig, old in self.old.items():
+            signal.signal(sig, old)
+
+    @property
+    def name(self) -> str:
+        return {signal.SIGINT: "SIGINT (Ctrl-C)", signal.SIGTERM: "SIGTERM"}.get(self.signum, str(self.signum))
+
+
 def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | None = None,
-             system: Any = None, t_end: float | None = None) -> RunOutcome:
+             system: Any = None, t_end: float | None = None, resume: bool = False) -> RunOutcome:
     """Run ``drive`` and (optionally) write ``results.nc`` and ``summary.json`` to ``out_dir``.
+
+    With ``out_dir`` the run writes results.nc while it proceeds (chunks of
+    ``output.chunk_samples``), a ``summary.json`` saying it is running, and a checkpoint
+    (``checkpoint.npz``) every ``output.checkpoint_interval_s`` of wall time; a stop of any
+    kind (end, failure, SIGINT/SIGTERM) writes the final summary.  ``resume``: continue the run
+    of ``out_dir`` from its checkpoint (:func:`beltdrive.checkpoint.check_resumable` raises
+    :class:`~beltdrive.checkpoint.ResumeError` when it cannot).  Without ``resume`` the run
+    files already in ``out_dir`` are replaced (``beltdrive run`` refuses a folder holding
+    results unless ``--force``).
 
     ``system``: the compiled drive (default: :func:`beltdrive.engine.build.build`); the tests
     may pass the oracle's :class:`~beltdrive.oracle.system.CompiledSystem` instead, which is
-    integrated by the oracle's Python RK4 loop.
+    integrated by the oracle's Python RK4 loop (in memory, no checks or checkpoints).
     """
     sysm = system if system is not None else build(drive)
     sol = drive.solver
@@ -65,30 +115,188 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     step = sol.step_s
     out_dt = sol.output_interval_s if sol.output_interval_s is not None else max(step, t_end / 500.0)
     saveat = SaveAt.interval(out_dt, step)
-    rec = Recorder(sysm, points_per_element=drive.output.belt_points_per_element,
-                   record_nodes=drive.output.nodes)
     show = sol.progress if progress is None else progress
+    if not hasattr(sysm, "model"):
+        return _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat)
+    ck = check_resumable(out_dir, drive, t_end) if resume else None
     # Kernels loaded (or compiled, announced) before the clock of the integration starts.
     compile_info = prepare_kernels(sysm)
-    if hasattr(sysm, "model"):
-        res = integrate(sysm.model, sysm.data, sysm.y0, t_end, step, saveat, rec, progress=show)
-    else:
-        from .oracle.integrate import rk4
+    run = _Run(drive, sysm, out_dir, t_end, step, saveat, ck)
+    with _StopSignals() as stop:
+        run.stop = stop
+        run.start()
+        res = integrate(sysm.model, sysm.data, run.y_start, t_end, step, saveat, run.rec, progress=show,
+                        k_start=run.k_start, monitor=run.monitor)
+    return run.finish(res, compile_info)
 
-        sysm.counters["rhs"] = 0
-        if sysm.contact is not None:
-            sysm.contact.reset_counters()
-        res = rk4(sysm.rhs, sysm.y0, t_end, step, saveat.every, rec, progress=show)
+
+class _Run:
+    """One run of the engine into (optionally) a folder: the recorder and its file, the checks,
+    the checkpoints and the final summary."""
+
+    def __init__(self, drive: Drive, sysm, out_dir, t_end: float, step: float, saveat: SaveAt, ck) -> None:
+        self.drive, self.sysm, self.t_end, self.saveat, self.ck = drive, sysm, t_end, saveat, ck
+        self.out = Path(out_dir) if out_dir is not None else None
+        self.n_steps, self.h = step_count(0.0, t_end, step)
+        self.limits = Limits.of(drive)
+        self.checks = Monitor(sysm, self.limits)
+        self.failure: Failure | None = None
+        self.stop: _StopSignals | None = None
+        self.drive_sha = drive_hash(drive)
+        self.run_sha = run_hash(drive, t_end)
+        self.interval = float(drive.output.checkpoint_interval_s)
+        self.k_start, self.y_start = 0, sysm.y0
+        self.wall_before = 0.0
+        self.resumed_from: list = []
+        sink = None
+        if self.out is not None:
+            attrs = _attrs(drive, None)
+            attrs.update(drive_sha256=self.drive_sha, run_sha256=self.run_sha, t_end_s=float(t_end))
+            sink = ResultsFile(self.out / "results.nc", attrs, exists=ck is not None)
+        self.rec = Recorder(sysm, points_per_element=drive.output.belt_points_per_element,
+                            record_nodes=drive.output.nodes, sink=sink, chunk_samples=drive.output.chunk_samples)
+        if ck is not None:
+            sysm.data = ck.restore_data(sysm.data)
+            self.k_start, self.y_start = ck.k, ck.y
+            self.rec.n_flushed = ck.n_samples
+            self.checks.restore(ck.monitor)
+            self.wall_before = ck.wall_time_s
+            self.resumed_from = ck.resumed_from_t_s + [ck.t]
+
+    # ------------------------------------------------------------ during the run
+    def start(self) -> None:
+        self.t_wall = time.perf_counter()
+        self.last_ckpt = self.last_flush = self.t_wall
+        self.flushed_seen = self.rec.n_flushed
+        if self.out is None:
+            return
+        if self.ck is None:  # a new run: the folder's earlier run files go (beltdrive run checked --force)
+            for name in RUN_FILES:
+                (self.out / name).unlink(missing_ok=True)
+            remove_derived(self.out)
+        write_summary(self.out, {"drive": self.drive.name, "status": "running", "complete": False,
+                                 "message": "the run has not finished (if no process is running it, it was "
+                                            "killed: resume with --resume from the last checkpoint)",
+                                 "resumed_from_t_s": self.resumed_from, "drive_sha256": self.drive_sha,
+                                 "run_sha256": self.run_sha})
+
+    def monitor(self, k: int, t: float, y: np.ndarray):
+        """After every sample: the failure checks, a signal, the checkpoint when it is due."""
+        rec = self.rec.last
+        if rec is not None:
+            f = self.checks.check(t, y, rec)
+            if f is not None:
+                self.failure = f
+                self.fail_state = (k, t, y.copy())
+                return f.status, f.message
+        if self.out is not None:
+            now = time.perf_counter()
+            if self.rec.n_flushed != self.flushed_seen:
+                self.flushed_seen = self.rec.n_flushed
+                self.last_flush = now
+                if now - self.last_ckpt >= self.interval:
+                    self.checkpoint(k, t, y)
+            elif self.interval > 0 and now - self.last_flush >= self.interval:
+                self.checkpoint(k, t, y)
+        if self.stop is not None and self.stop.signum is not None:
+            return Status.INTERRUPTED, f"interrupted by {self.stop.name} at t = {t:.6g} s"
+        return None
+
+    def _ck(self, k: int, t: float, y: np.ndarray, **extra) -> Checkpoint:
+        d = self.sysm.data
+        return Checkpoint(k=int(k), t=float(t), y=np.array(y, dtype=float), data=dict(zip(d._fields, d)),
+                          n_samples=self.rec.n_samples, h=self.h, n_steps=self.n_steps, t_end_s=float(self.t_end),
+                          drive_sha256=self.drive_sha, run_sha256=self.run_sha, monitor=self.checks.state(),
+                          wall_time_s=self.wall_before + time.perf_counter() - self.t_wall,
+                          resumed_from_t_s=self.resumed_from, **extra)
+
+    def checkpoint(self, k: int, t: float, y: np.ndarray) -> None:
+        """Flush the samples, then write the checkpoint at step k (results.nc holds its samples)."""
+        self.rec.flush()
+        self.flushed_seen = self.rec.n_flushed
+        now = time.perf_counter()
+        self.last_flush = now
+        ckpt_save(self.out / CHECKPOINT, self._ck(k, t, y))
+        self.last_ckpt = time.perf_counter()
+
+    # ------------------------------------------------------------ at the stop
+    def finish(self, res: IntegrationResult, compile_info: dict) -> RunOutcome:
+        sysm = self.sysm
+        if res.status in (Status.DIVERGED, Status.LCP_FAILED):
+            t_fail = res.t + self.h
+            self.failure = (diverged_failure(sysm, res.t, res.y, self.h, t_fail) if res.status == Status.DIVERGED
+                            else lcp_failure(sysm, res.t, res.y, t_fail))
+            self.fail_state = (res.steps, res.t, res.y.copy())
+            res.message = self.failure.message
+        wall = self.wall_before + res.wall_time_s
+        state_file = None
+        if self.out is not None:
+            self.rec.flush()
+            if self.failure is not None:
+                k, t, y = self.fail_state
+                ckpt_save(self.out / FAILURE_STATE, self._ck(k, t, y, failure_kind=self.failure.kind,
+                                                            failure_message=self.failure.message))
+                state_file = FAILURE_STATE
+            elif res.status == Status.INTERRUPTED:
+                self.checkpoint(res.steps, res.t, res.y)
+        summary = make_summary(sysm, self.rec, res, self.t_end)
+        summary["performance"]["wall_time_s"] = _f(wall)
+        summary["performance"].update(compile_info)
+        summary["complete"] = res.success
+        summary["drive_sha256"] = self.drive_sha
+        summary["run_sha256"] = self.run_sha
+        summary["resumed_from_t_s"] = self.resumed_from
+        summary["limits"] = {"max_penetration_m": self.limits.max_penetration_m,
+                             "max_energy_growth": self.limits.max_energy_growth}
+        if self.failure is not None:
+            summary["failure"] = self.failure.summary(state_file)
+        if self.out is not None and res.status == Status.INTERRUPTED:
+            summary["checkpoint"] = CHECKPOINT
+        outcome = RunOutcome(system=sysm, recorder=self.rec, integration=res, summary=summary)
+        if sysm.has_contact:
+            with self._window_dataset(summary) as ds:
+                add_stick_friction_scatter(summary, ds)
+        if self.out is not None:
+            self.rec.sink.finish(int(res.status), res.message, res.success)
+            if res.success:
+                (self.out / CHECKPOINT).unlink(missing_ok=True)
+            write_summary(self.out, summary)
+        return outcome
+
+    @contextlib.contextmanager
+    def _window_dataset(self, summary: dict):
+        """The samples of the summary's window as a Dataset (read back from results.nc)."""
+        if self.rec.sink is None:
+            yield self.rec.memory_dataset()
+            return
+        import xarray as xr
+
+        w0, w1 = summary["window_s"]
+        if not self.rec.sink.exists:
+            yield self.rec.memory_dataset()
+            return
+        with xr.open_dataset(self.rec.sink.path) as ds:
+            yield ds.sel(time=slice(w0 - 1e-12, w1 + 1e-12)).load()
+
+
+def _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat) -> RunOutcome:
+    """The oracle's Python RK4 loop (tests only), in memory."""
+    from .oracle.integrate import rk4
+
+    rec = Recorder(sysm, points_per_element=drive.output.belt_points_per_element, record_nodes=drive.output.nodes)
+    sysm.counters["rhs"] = 0
+    if sysm.contact is not None:
+        sysm.contact.reset_counters()
+    res = rk4(sysm.rhs, sysm.y0, t_end, drive.solver.step_s, saveat.every, rec, progress=show)
     summary = make_summary(sysm, rec, res, t_end)
-    summary["performance"].update(compile_info)
+    summary["performance"].update(prepare_kernels(sysm))
+    summary["complete"] = res.success
     outcome = RunOutcome(system=sysm, recorder=rec, integration=res, summary=summary)
-    has_contact = sysm.has_contact if hasattr(sysm, "model") else sysm.contact is not None
-    if has_contact or out_dir is not None:
-        ds = outcome.dataset()
-        if has_contact:
-            add_stick_friction_scatter(summary, ds)
-        if out_dir is not None:
-            write_results(out_dir, ds, summary)
+    ds = outcome.dataset()
+    if sysm.contact is not None:
+        add_stick_friction_scatter(summary, ds)
+    if out_dir is not None:
+        write_results(out_dir, ds, summary)
     return outcome
 
 
@@ -132,7 +340,7 @@ def make_summary(sysm, rec: Recorder, res: IntegrationResult, t_end: float) -> d
     ax = rec.window_mean("axial_force_N", window)
     summary = {
         "drive": drive.name,
-        "status": "ok" if res.success else "failed",
+        "status": "ok" if res.success else ("interrupted" if res.status == Status.INTERRUPTED else "failed"),
         "message": res.message,
         "t_end_s": _f(res.t),
         "window_s": [w0, w1],

@@ -23,8 +23,12 @@ class Status(IntEnum):
     LCP_FAILED = 1
     #: the state is no longer finite
     DIVERGED = 2
-    #: stopped by the user (Ctrl-C)
+    #: stopped by the user (Ctrl-C) or a signal (SIGTERM)
     INTERRUPTED = 3
+    #: a penetration deeper than ``solver.max_penetration_m`` (checked at the samples, in Python)
+    PENETRATION = 4
+    #: the belt's energy grew beyond ``solver.max_energy_growth`` (checked at the samples, in Python)
+    ENERGY_GROWTH = 5
 
 
 #: integer codes of :class:`Status` inside compiled code

@@ -176,23 +176,33 @@ class ProgressBar:
 
 def integrate(model, data, y0: np.ndarray, t_end: float, step: float, saveat: SaveAt,
               sample: Callable[[float, np.ndarray], None], t0: float = 0.0, progress: bool = False,
+              stepper: Callable = rk4_steps, k_start: int = 0,
+              monitor: Callable[[int, float, np.ndarray], tuple[Status, str] | None] | None = None,
               ) -> IntegrationResult:
-    """Integrate with classical RK4 at a fixed ``step`` [s] from t0 to t_end; ``sample(t, y)`` at
-    the times of ``saveat``.  The number of steps is ``round((t_end - t0)/step)``; the step is
-    adjusted by at most half a step so that the run ends exactly at t_end.  The steps between two
-    samples are taken by one compiled call."""
+    """Integrate at a fixed ``step`` [s] from t0 to t_end; ``sample(t, y)`` at the times of
+    ``saveat``.  The number of steps is ``round((t_end - t0)/step)``; the step is adjusted by at
+    most half a step so that the run ends exactly at t_end.  The steps between two samples are
+    taken by one call of ``stepper`` (default :func:`rk4_steps`, classical RK4; any compiled
+    stepper with its signature ``stepper(model, data, y, t0, h, k0, k1) -> (k, y, status)`` fits).
+
+    ``k_start``: continue a run at step ``k_start`` with ``y0`` its state (a resumed run: the
+    sample at step k_start is not taken again, the step times are those of the whole run).
+    ``monitor(k, t, y)``: called after every sample; a ``(status, message)`` it returns stops the
+    run there (interruption, failure checks).  A KeyboardInterrupt stops the run cleanly too.
+    """
     n_steps, h = step_count(t0, t_end, step)
     y = np.array(y0, dtype=float)
-    t = t0
+    k = int(k_start)
+    t = t0 + k * h
     start = time.perf_counter()
-    bar = ProgressBar(n_steps, progress, start, t_span=(t0, t0 + n_steps * h))
+    bar = ProgressBar(n_steps, progress, start, t_span=(t, t0 + n_steps * h))
     status, message = Status.OK, "reached t_end"
-    sample(t, y)
-    k = 0
     try:
+        if k == 0:
+            sample(t, y)
         while k < n_steps:
             k_next = saveat.next_save(k, n_steps)
-            k_done, y, st = rk4_steps(model, data, y, float(t0), float(h), k, k_next)
+            k_done, y, st = stepper(model, data, y, float(t0), float(h), k, k_next)
             k = k_done
             t = t0 + k * h
             if st != STATUS_OK:
@@ -201,6 +211,11 @@ def integrate(model, data, y0: np.ndarray, t_end: float, step: float, saveat: Sa
                 break
             sample(t, y)
             bar.update(k, t)
+            if monitor is not None:
+                stop = monitor(k, t, y)
+                if stop is not None:
+                    status, message = stop
+                    break
     except KeyboardInterrupt:
         status, message = Status.INTERRUPTED, f"interrupted at t = {t:.6g} s"
     finally:
