@@ -174,6 +174,9 @@ class ResultsFile:
     """
 
     def __init__(self, path: str | Path, attrs: dict, exists: bool = False) -> None:
+        # The writer takes no HDF5 file lock, so that a reader holding the file open (xarray,
+        # ncview, a notebook watching the run) cannot make the next append fail.
+        os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
         self.path = Path(path)
         self.attrs = dict(attrs)
         self.exists = exists
@@ -184,33 +187,51 @@ class ResultsFile:
         if not self.exists:
             if start != 0:
                 raise RuntimeError(f"{self.path}: cannot start a results file at sample {start}")
-            self._create(recorder)
+            self._create(recorder.memory_dataset(), recorder.chunk_samples)
             self.exists = True
             return
         import netCDF4
 
         with netCDF4.Dataset(self.path, "a") as nc:
-            n = len(recorder.times)
-            nc.variables["time"][start:start + n] = np.asarray(recorder.times, dtype=float)
-            for key, vals in recorder.data.items():
-                nc.variables[key][start:start + n] = np.stack(vals)
-        _fsync(self.path)
+            unlimited = nc.dimensions["time"].isunlimited()
+            if unlimited:
+                n = len(recorder.times)
+                nc.variables["time"][start:start + n] = np.asarray(recorder.times, dtype=float)
+                for key, vals in recorder.data.items():
+                    nc.variables[key][start:start + n] = np.stack(vals)
+        if unlimited:
+            _fsync(self.path)
+            return
+        # A file whose time dimension is not its unlimited one (an empty dimension, e.g. a belt
+        # without pulleys, is unlimited in the classic model): the whole file is rewritten.
+        import xarray as xr
 
-    def _create(self, recorder: Recorder) -> None:
+        with xr.open_dataset(self.path) as old:
+            old = old.isel(time=slice(0, start)).load()
+        new = recorder.memory_dataset()
+        merged = xr.concat([old, new], dim="time", data_vars="minimal", coords="minimal", compat="override",
+                           join="override")
+        merged.attrs = old.attrs
+        self._create(merged, recorder.chunk_samples, keep_attrs=True)
+
+    def _create(self, ds, chunk_samples: int, keep_attrs: bool = False) -> None:
         from .ncformat import NC_FORMAT, portable
 
-        ds = recorder.memory_dataset(attrs={**self.attrs, "status": STATUS_RUNNING, "complete": 0,
-                                            "message": "running: the run has not finished (or was killed)"})
+        if not keep_attrs:
+            ds.attrs = {**self.attrs, "status": STATUS_RUNNING, "complete": 0,
+                        "message": "running: the run has not finished (or was killed)"}
         ds, encoding = portable(ds)
-        chunk_t = max(1, recorder.chunk_samples)
+        # the classic model has one unlimited dimension, and a dimension of length 0 is unlimited
+        empty = [d for d, n in ds.sizes.items() if n == 0 and d != "time"]
+        unlimited = [] if empty else ["time"]
         for name, var in ds.variables.items():
-            if var.dims and var.dims[0] == "time":
+            if unlimited and var.dims and var.dims[0] == "time":
                 row = int(np.prod(var.shape[1:], dtype=np.int64)) * var.dtype.itemsize
-                ct = max(1, min(chunk_t, CHUNK_BYTES // max(row, 1)))
+                ct = max(1, min(max(1, chunk_samples), CHUNK_BYTES // max(row, 1)))
                 encoding.setdefault(name, {})["chunksizes"] = (ct, *var.shape[1:])
         tmp = self.path.with_name("." + self.path.name + ".partial")
         try:
-            ds.to_netcdf(tmp, format=NC_FORMAT, encoding=encoding, unlimited_dims=["time"])
+            ds.to_netcdf(tmp, format=NC_FORMAT, encoding=encoding, unlimited_dims=unlimited)
             _fsync(tmp)
         except BaseException:
             tmp.unlink(missing_ok=True)
@@ -249,8 +270,8 @@ class ResultsFile:
         with netCDF4.Dataset(self.path) as nc:
             if key not in nc.variables:
                 return None
-            t = nc.variables["time"][:].filled(np.nan) if np.ma.isMaskedArray(nc.variables["time"][:]) \
-                else np.asarray(nc.variables["time"][:])
+            nc.variables["time"].set_auto_mask(False)
+            t = np.asarray(nc.variables["time"][:], dtype=float)
             sel = np.flatnonzero((t >= window[0] - 1e-12) & (t <= window[1] + 1e-12))
             if sel.size == 0:
                 return None

@@ -170,6 +170,7 @@ class _Run:
         self.flushed_seen = self.rec.n_flushed
         if self.out is None:
             return
+        self.out.mkdir(parents=True, exist_ok=True)
         if self.ck is None:  # a new run: the folder's earlier run files go (beltdrive run checked --force)
             for name in RUN_FILES:
                 (self.out / name).unlink(missing_ok=True)

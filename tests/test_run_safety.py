@@ -1,0 +1,343 @@
+"""Runs that lose nothing (issue 14, items 1-3): results.nc written while the run proceeds, a
+readable file after SIGINT / SIGTERM / SIGKILL, checkpoints and ``--resume`` reproducing the
+uninterrupted run bit for bit, refused resumes, and the failures a run diagnoses (non-finite
+state, penetration, unsolved LCP, energy growth) with their message, exit status and saved state.
+
+The subprocess runs reuse the Numba cache on disk (compiled once per tree)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from beltdrive.checkpoint import CHECKPOINT, FAILURE_STATE, load
+from beltdrive.cli import main
+
+netCDF4 = pytest.importorskip("netCDF4")
+h5py = pytest.importorskip("h5py")
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+#: two pulleys, 10 elements, speed ramp on the driver, torque on the driven pulley
+TWO_PULLEY = """
+name = "tiny_two"
+[belt]
+density_kg_m3 = 1036.0
+youngs_modulus_Pa = 1.0e8
+damping_Pa_s = 5000.0
+area_m2 = 1.0e-4
+inertia_m4 = 2.08e-10
+elements = 10
+initial_tension_N = 300.0
+[[pulleys]]
+name = "driver"
+center_m = [0.0, 0.0]
+radius_m = 0.05
+inertia_kg_m2 = 1e-3
+drive = {{ kind = "speed", profile = {{ type = "ramp", value = 30.0, ramp_time_s = 0.01 }} }}
+[[pulleys]]
+name = "driven"
+center_m = [0.25, 0.0]
+radius_m = 0.05
+inertia_kg_m2 = 1e-3
+drive = {{ kind = "torque", profile = {{ type = "constant", value = -1.0 }} }}
+{contact}
+[solver]
+step_s = 2e-5
+t_end_s = {t_end}
+output_interval_s = 2e-4
+{solver}
+[output]
+chunk_samples = 5
+checkpoint_interval_s = 0
+"""
+
+#: a free ring (no pulleys, 8 elements); stability.stable_step: 2.0e-4 s
+RING = """
+name = "tiny_ring"
+[belt]
+density_kg_m3 = 1036.0
+youngs_modulus_Pa = 1.0e8
+damping_Pa_s = 5000.0
+area_m2 = 1.0e-4
+inertia_m4 = 2.08e-10
+elements = 8
+natural_length_m = 1.0
+initial_speed_m_s = 10.0
+ring = {{ center_m = [0.0, 0.0], radius_m = 0.159154943 }}
+[solver]
+step_s = {step}
+t_end_s = {t_end}
+output_interval_s = {out}
+"""
+
+
+def _write(tmp_path, name, text) -> Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
+    for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        env[v] = "1"
+    return env
+
+
+def _run_cli(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "beltdrive.cli", "run", *map(str, args), "--no-progress"],
+                          env=_env(), capture_output=True, text=True, timeout=timeout)
+
+
+def _samples(path: Path) -> int:
+    """Samples in results.nc, read with plain netCDF4 (0 while it does not exist or is being written)."""
+    try:
+        with netCDF4.Dataset(path) as nc:
+            return len(nc.dimensions["time"])
+    except (OSError, KeyError, RuntimeError):
+        return 0
+
+
+def _read_all(path: Path) -> dict:
+    """Every variable of results.nc with plain netCDF4 (no masking)."""
+    out = {}
+    with netCDF4.Dataset(path) as nc:
+        for name, var in nc.variables.items():
+            var.set_auto_mask(False)
+            assert "units" in var.ncattrs() and "long_name" in var.ncattrs(), name
+            out[name] = np.array(var[:])
+        out["_attrs"] = {a: nc.getncattr(a) for a in nc.ncattrs()}
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted run (in this process) of the drive the signal tests interrupt."""
+    d = tmp_path_factory.mktemp("ref")
+    drive = _write(d, "drive.toml", TWO_PULLEY.format(t_end=0.06, contact="", solver=""))
+    rc = main(["run", str(drive), "--out", str(d / "out"), "--no-progress"])
+    assert rc == 0
+    return drive, d / "out"
+
+
+def _assert_same_results(a: dict, b: dict, n: int | None = None) -> float:
+    """All variables equal (bit for bit) over the first n samples; the max abs difference."""
+    worst = 0.0
+    for name, va in a.items():
+        if name == "_attrs":
+            continue
+        vb = b[name]
+        if va.ndim and n is not None and name in TIME_VARS:
+            va, vb = va[:n], vb[:n]
+        assert va.shape == vb.shape, name
+        if va.dtype.kind == "f":
+            np.testing.assert_array_equal(va, vb, err_msg=name)  # NaN == NaN here
+            both = np.isfinite(va) & np.isfinite(vb)
+            worst = max(worst, float(np.max(np.abs(va[both] - vb[both]), initial=0.0)))
+        else:
+            np.testing.assert_array_equal(va, vb, err_msg=name)
+    return worst
+
+
+TIME_VARS = {"time", "theta_rad", "omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "axial_force_N",
+             "kinetic_energy_J", "strain_energy_J", "nodes", "contact_pulley", "contact_wrap_angle_rad",
+             "contact_set", "lambda_N_N", "lambda_T_N", "f_N_N_m", "f_T_N_m", "gT_dot_m_s", "gN_m",
+             "span_tension_N"}
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["SIGINT", "SIGTERM", "SIGKILL"])
+def test_signal_leaves_readable_results_and_resume_reproduces_the_run(reference, tmp_path, sig):
+    drive, ref_dir = reference
+    ref = _read_all(ref_dir / "results.nc")
+    n_total = ref["time"].size
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "beltdrive.cli", "run", str(drive), "--out", str(out),
+                             "--no-progress"], env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while _samples(out / "results.nc") < 20 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run ended before it could be interrupted"
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    expected_rc = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGKILL: -signal.SIGKILL}[sig]
+    assert proc.returncode == expected_rc, err
+
+    # readable with plain netCDF4 and h5py, every sample up to the last written is the reference's
+    part = _read_all(out / "results.nc")
+    n = part["time"].size
+    assert 20 <= n < n_total
+    _assert_same_results(part, ref, n)
+    with h5py.File(out / "results.nc", "r") as h:
+        assert h["time"].shape == (n,) and h["nodes"].shape[0] == n
+        np.testing.assert_array_equal(h["omega_rad_s"][...], ref["omega_rad_s"][:n])
+        assert h["omega_rad_s"].attrs["units"] == b"rad s-1"
+    assert part["_attrs"]["complete"] == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False
+    if sig == signal.SIGKILL:
+        assert summary["status"] == "running"  # written when the run started: a killed run never looks done
+        assert part["_attrs"]["status"] == -1
+    else:
+        name = "SIGINT" if sig == signal.SIGINT else "SIGTERM"
+        assert summary["status"] == "interrupted" and name in summary["message"], summary["message"]
+        assert summary["checkpoint"] == CHECKPOINT and "--resume" in err
+        assert part["_attrs"]["status"] == 3
+    ck = load(out / CHECKPOINT)
+    assert 0 < ck.n_samples <= n
+
+    res = _run_cli(drive, "--out", out, "--resume")
+    assert res.returncode == 0, res.stderr
+    whole = _read_all(out / "results.nc")
+    assert whole["time"].size == n_total
+    assert _assert_same_results(whole, ref) == 0.0
+    assert whole["_attrs"]["complete"] == 1 and whole["_attrs"]["status"] == 0
+    s, r = (json.loads((d / "summary.json").read_text()) for d in (out, ref_dir))
+    assert s["resumed_from_t_s"] == [pytest.approx(ck.t, abs=0)]
+    for d in (s, r):
+        for key in ("wall_time_s", "compile_time_s", "kernels_compiled"):
+            d["performance"].pop(key)
+        d.pop("resumed_from_t_s")
+    assert s == r  # window means, counters, spans: identical
+    assert not (out / CHECKPOINT).exists()  # a complete run keeps no checkpoint
+
+
+def test_resume_refused_with_another_drive_or_t_end(tmp_path, capsys):
+    drive = _write(tmp_path, "drive.toml", TWO_PULLEY.format(t_end=0.004, contact="", solver=""))
+    out = tmp_path / "out"
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume"]) == 2
+    assert "no such folder" in capsys.readouterr().err
+    out.mkdir()
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume"]) == 2
+    assert "holds no checkpoint" in capsys.readouterr().err
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume", "--force"]) == 2
+    assert "exclude each other" in capsys.readouterr().err
+    # a run stopped part-way (an LCP failure is provoked below; here: the shortened --t-end of
+    # a complete run is refused, then an interrupted run is emulated by keeping its checkpoint)
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--force"]) == 0
+    capsys.readouterr()
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume"]) == 2
+    assert "complete run" in capsys.readouterr().err
+    from beltdrive import checkpoint
+    from beltdrive.model import load_drive
+
+    ck = checkpoint.Checkpoint(k=10, t=2e-4, y=np.zeros(3), data={}, n_samples=2, h=2e-5, n_steps=200, t_end_s=0.004,
+                               drive_sha256=checkpoint.drive_hash(load_drive(drive)),
+                               run_sha256=checkpoint.run_hash(load_drive(drive), 0.004))
+    checkpoint.save(out / CHECKPOINT, ck)
+    changed = _write(tmp_path, "changed.toml", TWO_PULLEY.format(t_end=0.004, contact="", solver="")
+                     .replace("value = -1.0", "value = -2.0"))
+    assert main(["run", str(changed), "--out", str(out), "--no-progress", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "another drive file" in err and "sha256" in err
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume", "--t-end", "0.003"]) == 2
+    assert "--t-end must be the same" in capsys.readouterr().err
+    # settings that do not change the run may change
+    cosmetic = _write(tmp_path, "cosmetic.toml", TWO_PULLEY.format(t_end=0.004, contact="", solver="progress = false")
+                      .replace("chunk_samples = 5", "chunk_samples = 7"))
+    assert checkpoint.check_resumable(out, load_drive(cosmetic), 0.004).k == 10
+
+
+def _failed(out: Path, kind: str, err: str) -> dict:
+    """The checks every provoked failure must pass; returns summary.json's failure block."""
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and s["complete"] is False
+    f = s["failure"]
+    assert f["kind"] == kind
+    assert f["message"] in err and f"t = " in f["message"] and f["advice"] in f["message"]
+    assert f["state_file"] == FAILURE_STATE
+    st = load(out / FAILURE_STATE)
+    assert st.failure_kind == kind and np.all(np.isfinite(st.y))
+    assert abs(st.t - f["t_s"]) <= 2 * st.h + 1e-12 or st.t <= f["t_s"]
+    n = _samples(out / "results.nc")
+    assert n >= 1  # the samples up to the failure are kept
+    with netCDF4.Dataset(out / "results.nc") as nc:
+        assert nc.getncattr("complete") == 0 and nc.getncattr("status") != 0
+    return f
+
+
+def test_absurd_step_stops_with_non_finite_state(tmp_path, capsys):
+    drive = _write(tmp_path, "ring.toml", RING.format(step=2e-2, t_end=1.0, out=0.5))  # 100 x the stable step
+    out = tmp_path / "out"
+    assert main(["run", str(drive), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    f = _failed(out, "non_finite", err)
+    assert "no longer finite" in f["what"] and "smaller solver.step_s" in f["advice"]
+    assert "belt node" in f["message"] and f["where"]["first_non_finite"]["node"] >= 0
+
+
+def test_unstable_step_stops_with_energy_growth(tmp_path, capsys):
+    # 1.3 x the stable step, sampled every step: the energy grows exponentially but stays finite
+    # for a few steps; the same ring at 0.9 x the stable step runs through
+    ok = _write(tmp_path, "ok.toml", RING.format(step=1.8e-4, t_end=0.02, out=1.8e-4))
+    assert main(["run", str(ok), "--out", str(tmp_path / "ok"), "--no-progress"]) == 0
+    drive = _write(tmp_path, "ring.toml", RING.format(step=2.6e-4, t_end=0.02, out=2.6e-4))
+    out = tmp_path / "out"
+    assert main(["run", str(drive), "--out", str(out), "--no-progress"]) == 1
+    f = _failed(out, "energy_growth", capsys.readouterr().err)
+    assert f["where"]["energy_J"] > 10 * f["where"]["reference_J"]
+    assert "element" in f["message"] and "node" in f["message"]
+
+
+def test_tiny_penalty_stops_at_the_penetration_bound(tmp_path, capsys):
+    # with the default K_p = 5e6 N/m this coarse mesh penetrates 1.44 mm at most (the initial
+    # Hermite shape on R = 0.05 m); with K_p = 10 N/m the belt sinks to 3.3 mm by 0.02 s
+    bound = "max_penetration_m = 3e-3"
+    stiff = _write(tmp_path, "stiff.toml", TWO_PULLEY.format(t_end=0.03, contact="", solver=bound))
+    assert main(["run", str(stiff), "--out", str(tmp_path / "stiff"), "--no-progress"]) == 0  # default K_p
+    capsys.readouterr()
+    soft = _write(tmp_path, "soft.toml", TWO_PULLEY.format(t_end=0.03, solver=bound,
+                                                           contact="[contact]\npenalty_stiffness_N_m = 10.0"))
+    out = tmp_path / "out"
+    assert main(["run", str(soft), "--out", str(out), "--no-progress"]) == 1
+    f = _failed(out, "penetration", capsys.readouterr().err)
+    assert f["where"]["max_penetration_m"] > 3e-3 and f["t_s"] > 0.005
+    assert f["where"]["pulley"] in ("driver", "driven") and f["where"]["element"] in range(10)
+    assert "stiffer contact.penalty_stiffness_N_m" in f["advice"]
+
+
+def test_forced_lcp_failure_stops_with_its_message(tmp_path):
+    """Test-only hook: an acceptance tolerance below zero (ContactModel.check_tol) rejects every
+    LCP solution, so the warm start and both Lemke runs fail on the first LCP with contact."""
+    from beltdrive.engine.build import build
+    from beltdrive.model import load_drive
+    from beltdrive.simulation import simulate
+
+    drive = load_drive(_write(tmp_path, "d.toml", TWO_PULLEY.format(t_end=0.002, contact="", solver="")))
+    sysm = build(drive)
+    sysm.model = sysm.model._replace(contact=sysm.model.contact._replace(check_tol=-1.0))
+    out = tmp_path / "out"
+    outcome = simulate(drive, out_dir=out, progress=False, system=sysm)
+    assert not outcome.success
+    f = _failed(out, "lcp_failed", outcome.integration.message)
+    assert "not solved by Lemke's algorithm (check failed)" in f["what"]
+    assert f["where"]["lcp_size"] > 0 and {c["pulley"] for c in f["where"]["contacts"]} == {"driver", "driven"}
+
+
+def test_recorder_memory_is_bounded_by_the_chunk(tmp_path, monkeypatch):
+    from beltdrive.model import load_drive
+    from beltdrive.results import Recorder
+    from beltdrive.simulation import simulate
+
+    held = []
+    orig = Recorder.flush
+
+    def flush(self):
+        held.append(len(self.times))
+        orig(self)
+
+    monkeypatch.setattr(Recorder, "flush", flush)
+    drive = load_drive(_write(tmp_path, "d.toml", TWO_PULLEY.format(t_end=0.01, contact="", solver="")
+                              .replace("checkpoint_interval_s = 0", "checkpoint_interval_s = 1000")))
+    out = simulate(drive, out_dir=tmp_path / "out", progress=False)
+    assert out.success and max(held) <= 5 and _samples(tmp_path / "out" / "results.nc") == 51
+    assert len(out.recorder.times) == 0
