@@ -191,7 +191,8 @@ def test_a_failing_run_is_reported_by_name_while_the_other_completes(tmp_path, c
                "--no-progress"])
     err = capsys.readouterr().err
     assert rc == 1
-    assert "run solver.step_s-0.001 failed: state is no longer finite" in err
+    # the unstable step is stopped by the energy-growth check (or, past it, as a non-finite state)
+    assert "run solver.step_s-0.001 failed: " in err and "try a smaller solver.step_s" in err
     good = json.loads((out / "solver.step_s-1e-05" / "summary.json").read_text())
     bad = json.loads((out / "solver.step_s-0.001" / "summary.json").read_text())
     assert good["status"] == "ok" and bad["status"] == "failed"

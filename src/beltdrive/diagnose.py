@@ -146,14 +146,16 @@ class Monitor:
         """The failure the sample ``rec`` at (t, y) shows, or None."""
         self.observe(t, rec)
         sysm = self.system
-        if sysm.has_contact:
-            deepest = float(sysm.data.counters[C_MAX_PENETRATION])
-            if deepest > self.limits.max_penetration_m:
-                return self._penetration(t, rec, deepest)
+        # energy first: an unstable integration also drives the belt into the pulleys, and its
+        # remedy is the step, not the penalty
         e = float(rec["kinetic_energy_J"] + rec["strain_energy_J"])
         ref = max(self.e_ref(), 1e-12)
         if not math.isfinite(e) or e > self.limits.max_energy_growth * ref:
             return self._energy(t, y, rec, e, ref)
+        if sysm.has_contact:
+            deepest = float(sysm.data.counters[C_MAX_PENETRATION])
+            if deepest > self.limits.max_penetration_m:
+                return self._penetration(t, rec, deepest)
         return None
 
     def _penetration(self, t: float, rec: dict, deepest: float) -> Failure:
