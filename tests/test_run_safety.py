@@ -341,3 +341,66 @@ def test_recorder_memory_is_bounded_by_the_chunk(tmp_path, monkeypatch):
     out = simulate(drive, out_dir=tmp_path / "out", progress=False)
     assert out.success and max(held) <= 5 and _samples(tmp_path / "out" / "results.nc") == 51
     assert len(out.recorder.times) == 0
+
+
+def test_resume_from_an_older_checkpoint_rewrites_the_later_samples(reference, tmp_path, monkeypatch):
+    """A kill between an append and the next checkpoint leaves samples after the checkpoint's:
+    the resumed run writes them again (identical) and goes on.  Emulated in this process: the run
+    is stopped (as by SIGINT) at t = 0.006 s and its checkpoint replaced by the one of 0.002 s."""
+    import shutil
+
+    from beltdrive import simulation
+    from beltdrive.model import load_drive
+
+    drive_file, ref_dir = reference
+    ref = _read_all(ref_dir / "results.nc")
+    out = tmp_path / "out"
+    saved = tmp_path / "early.npz"
+    orig_monitor, orig_ck = simulation._Run.monitor, simulation._Run.checkpoint
+
+    def checkpoint(self, k, t, y):
+        orig_ck(self, k, t, y)
+        if not saved.exists() and t >= 0.002 - 1e-12:
+            shutil.copy(out / CHECKPOINT, saved)
+
+    def monitor(self, k, t, y):
+        if t >= 0.006 - 1e-12:
+            self.stop.signum = signal.SIGINT
+        return orig_monitor(self, k, t, y)
+
+    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    monkeypatch.setattr(simulation._Run, "checkpoint", checkpoint)
+    drive = load_drive(drive_file)
+    first = simulation.simulate(drive, out_dir=out, progress=False)
+    assert first.summary["status"] == "interrupted"
+    monkeypatch.undo()
+    n_killed = _samples(out / "results.nc")
+    shutil.copy(saved, out / CHECKPOINT)
+    assert load(out / CHECKPOINT).n_samples < n_killed
+    again = simulation.simulate(drive, out_dir=out, progress=False, resume=True)
+    assert again.success
+    assert _assert_same_results(_read_all(out / "results.nc"), ref) == 0.0
+
+
+def test_the_driver_loop_takes_another_stepper(tmp_path):
+    """integrate(..., stepper=...) runs any stepper with rk4_steps' signature (the plug for a
+    second integrator); wrapping rk4_steps gives the same trajectory, one call per sample."""
+    from beltdrive.engine.build import build
+    from beltdrive.engine.integrate import SaveAt, integrate, rk4_steps
+    from beltdrive.model import load_drive
+
+    drive = load_drive(_write(tmp_path, "d.toml", TWO_PULLEY.format(t_end=0.002, contact="", solver="")))
+    calls = []
+
+    def stepper(model, data, y, t0, h, k0, k1):
+        calls.append((k0, k1))
+        return rk4_steps(model, data, y, t0, h, k0, k1)
+
+    ends = []
+    for st in (rk4_steps, stepper):
+        s = build(drive)
+        res = integrate(s.model, s.data, s.y0, 0.002, 2e-5, SaveAt(every=10), lambda t, y: None, stepper=st)
+        assert res.success and res.steps == 100
+        ends.append(res.y)
+    np.testing.assert_array_equal(ends[0], ends[1])
+    assert calls == [(k, k + 10) for k in range(0, 100, 10)]

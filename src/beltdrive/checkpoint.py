@@ -173,4 +173,13 @@ def check_resumable(out_dir: str | Path, drive: Drive, t_end: float) -> Checkpoi
                           "(--t-end must be the same as when the run was started)")
     if not (out / "results.nc").is_file():
         raise ResumeError(f"--resume: {out} holds {CHECKPOINT} but no results.nc")
+    from .results import ResultsFile
+
+    try:
+        n = ResultsFile(out / "results.nc", {}, exists=True).n_samples()
+    except (OSError, RuntimeError, KeyError) as exc:
+        raise ResumeError(f"--resume: {out / 'results.nc'} cannot be read ({exc}); start a new run") from None
+    if n < ck.n_samples:
+        raise ResumeError(f"--resume: {out / 'results.nc'} holds {n} samples, the checkpoint was written after "
+                          f"{ck.n_samples}; start a new run")
     return ck

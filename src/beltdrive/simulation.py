@@ -28,7 +28,7 @@ from .engine.output import contact_summary
 from .kernel_cache import prepare as prepare_kernels
 from .model import Drive
 from .outdir import RUN_FILES, remove_derived
-from .results import Recorder, ResultsFile, write_results, write_summary
+from .results import STATUS_RUNNING, Recorder, ResultsFile, write_results, write_summary
 
 __all__ = ["RunOutcome", "ResumeError", "simulate", "make_summary"]
 
@@ -126,8 +126,16 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
         run.stop = stop
         run.start()
         res = integrate(sysm.model, sysm.data, run.y_start, t_end, step, saveat, run.rec, progress=show,
-                        k_start=run.k_start, monitor=run.monitor)
+                        k_start=run.k_start, monitor=run.monitor, stepper=stepper_of(drive))
     return run.finish(res, compile_info)
+
+
+def stepper_of(drive: Drive):
+    """The compiled stepper of ``solver.integrator``: ``stepper(model, data, y, t0, h, k0, k1) ->
+    (k, y, status)`` (:func:`beltdrive.engine.integrate.rk4_steps` for ``"rk4"``)."""
+    from .engine.integrate import rk4_steps
+
+    return {"rk4": rk4_steps}[drive.solver.integrator]
 
 
 class _Run:
@@ -175,6 +183,8 @@ class _Run:
             for name in RUN_FILES:
                 (self.out / name).unlink(missing_ok=True)
             remove_derived(self.out)
+        else:  # a resumed run: results.nc is running again
+            self.rec.sink.finish(STATUS_RUNNING, "running: the run has not finished (or was killed)", False)
         write_summary(self.out, {"drive": self.drive.name, "status": "running", "complete": False,
                                  "message": "the run has not finished (if no process is running it, it was "
                                             "killed: resume with --resume from the last checkpoint)",
@@ -276,8 +286,8 @@ class _Run:
         if not self.rec.sink.exists:
             yield self.rec.memory_dataset()
             return
-        with xr.open_dataset(self.rec.sink.path) as ds:
-            yield ds.sel(time=slice(w0 - 1e-12, w1 + 1e-12)).load()
+        with xr.open_dataset(self.rec.sink.path) as ds:  # lazy: only the variables used are read
+            yield ds.sel(time=slice(w0 - 1e-12, w1 + 1e-12))
 
 
 def _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat) -> RunOutcome:
