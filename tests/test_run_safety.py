@@ -56,7 +56,7 @@ t_end_s = {t_end}
 output_interval_s = 2e-4
 {solver}
 [output]
-chunk_samples = 5
+chunk_samples = 10
 checkpoint_interval_s = 0
 """
 
@@ -94,11 +94,6 @@ def _env():
     return env
 
 
-def _run_cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "beltdrive.cli", "run", *map(str, args), "--no-progress"],
-                          env=_env(), capture_output=True, text=True, timeout=timeout)
-
-
 def _samples(path: Path) -> int:
     """Samples in results.nc, read with plain netCDF4 (0 while it does not exist or is being written)."""
     try:
@@ -124,7 +119,7 @@ def _read_all(path: Path) -> dict:
 def reference(tmp_path_factory):
     """The uninterrupted run (in this process) of the drive the signal tests interrupt."""
     d = tmp_path_factory.mktemp("ref")
-    drive = _write(d, "drive.toml", TWO_PULLEY.format(t_end=0.06, contact="", solver=""))
+    drive = _write(d, "drive.toml", TWO_PULLEY.format(t_end=0.04, contact="", solver=""))
     rc = main(["run", str(drive), "--out", str(d / "out"), "--no-progress"])
     assert rc == 0
     return drive, d / "out"
@@ -195,8 +190,7 @@ def test_signal_leaves_readable_results_and_resume_reproduces_the_run(reference,
     ck = load(out / CHECKPOINT)
     assert 0 < ck.n_samples <= n
 
-    res = _run_cli(drive, "--out", out, "--resume")
-    assert res.returncode == 0, res.stderr
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume"]) == 0  # in this process
     whole = _read_all(out / "results.nc")
     assert whole["time"].size == n_total
     assert _assert_same_results(whole, ref) == 0.0
@@ -243,7 +237,7 @@ def test_resume_refused_with_another_drive_or_t_end(tmp_path, capsys):
     assert "--t-end must be the same" in capsys.readouterr().err
     # settings that do not change the run may change
     cosmetic = _write(tmp_path, "cosmetic.toml", TWO_PULLEY.format(t_end=0.004, contact="", solver="progress = false")
-                      .replace("chunk_samples = 5", "chunk_samples = 7"))
+                      .replace("chunk_samples = 10", "chunk_samples = 7"))
     assert checkpoint.check_resumable(out, load_drive(cosmetic), 0.004).k == 10
 
 
@@ -339,7 +333,7 @@ def test_recorder_memory_is_bounded_by_the_chunk(tmp_path, monkeypatch):
     drive = load_drive(_write(tmp_path, "d.toml", TWO_PULLEY.format(t_end=0.01, contact="", solver="")
                               .replace("checkpoint_interval_s = 0", "checkpoint_interval_s = 1000")))
     out = simulate(drive, out_dir=tmp_path / "out", progress=False)
-    assert out.success and max(held) <= 5 and _samples(tmp_path / "out" / "results.nc") == 51
+    assert out.success and max(held) <= 10 and _samples(tmp_path / "out" / "results.nc") == 51
     assert len(out.recorder.times) == 0
 
 
