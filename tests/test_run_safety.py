@@ -247,7 +247,8 @@ def _failed(out: Path, kind: str, err: str) -> dict:
     assert s["status"] == "failed" and s["complete"] is False
     f = s["failure"]
     assert f["kind"] == kind
-    assert f["message"] in err and f"t = " in f["message"] and f["advice"] in f["message"]
+    assert f["message"] in err and f"t = " in f["message"] and "; where: " in f["message"]
+    assert f["message"].endswith("what to try: " + f["advice"])
     assert f["state_file"] == FAILURE_STATE
     st = load(out / FAILURE_STATE)
     assert st.failure_kind == kind and np.all(np.isfinite(st.y))

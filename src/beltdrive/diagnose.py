@@ -75,8 +75,8 @@ class Failure:
 
     @property
     def message(self) -> str:
-        where = f" at {self.where_text}" if self.where_text else ""
-        return f"{self.what} at t = {self.t_s:.6g} s{where}; {self.advice}"
+        where = f"; where: {self.where_text}" if self.where_text else ""
+        return f"{self.what} at t = {self.t_s:.6g} s{where}; what to try: {self.advice}"
 
     def summary(self, state_file: str | None) -> dict:
         """The ``failure`` block of summary.json."""
@@ -249,7 +249,7 @@ def diverged_failure(system, t_last: float, y_last: np.ndarray, h: float, t_fail
         if bad.size:
             w, t = _state_entry(system, int(bad[0]))
             where.update(first_non_finite=w, non_finite_entries=int(bad.size), state_size=int(y_new.size))
-            parts.append(f"{t} first ({bad.size} of {y_new.size} state entries non-finite)")
+            parts.append(f"first non-finite entry: {t} ({bad.size} of {y_new.size} state entries non-finite)")
     if text:
         parts.append(f"in the last finite state (t = {t_last:.6g} s) {text}")
     return Failure("non_finite", Status.DIVERGED, t_fail, "the state is no longer finite (the integration diverged)",
@@ -271,11 +271,11 @@ def lcp_failure(system, t_last: float, y_last: np.ndarray, t_fail: float) -> Fai
         for k, pname in enumerate(system.names):
             cps = np.flatnonzero(pul == k)
             if cps.size:
-                el = system.points.elem[cps]
-                per.append({"pulley": pname, "points": int(cps.size), "elements": [int(el.min()), int(el.max())]})
+                el = sorted({int(e) for e in system.points.elem[cps]})
+                per.append({"pulley": pname, "points": int(cps.size), "elements": el})
         where["contacts"] = per
-        text = "contacts " + ", ".join(f"{p['points']} points on pulley {p['pulley']!r} (elements "
-                                       f"{p['elements'][0]}-{p['elements'][1]})" for p in per)
+        text = "in contact: " + ", ".join(f"{p['points']} points on pulley {p['pulley']!r} (elements "
+                                          f"{', '.join(map(str, p['elements']))})" for p in per)
     except Exception:  # the diagnosis must not hide the failure itself
         pass
     return Failure("lcp_failed", Status.LCP_FAILED, t_fail,
