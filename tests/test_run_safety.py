@@ -399,3 +399,16 @@ def test_the_driver_loop_takes_another_stepper(tmp_path):
         ends.append(res.y)
     np.testing.assert_array_equal(ends[0], ends[1])
     assert calls == [(k, k + 10) for k in range(0, 100, 10)]
+
+
+def test_a_folder_holding_a_checkpoint_is_refused_without_force_and_replaced_whole_with_it(tmp_path, capsys):
+    drive = _write(tmp_path, "drive.toml", TWO_PULLEY.format(t_end=0.002, contact="", solver=""))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / CHECKPOINT).write_bytes(b"a checkpoint of another run")
+    (out / FAILURE_STATE).write_bytes(b"a failure state of another run")
+    assert main(["run", str(drive), "--out", str(out), "--no-progress"]) == 2
+    assert "already holds results (checkpoint.npz, failure_state.npz)" in capsys.readouterr().err
+    assert (out / CHECKPOINT).read_bytes() == b"a checkpoint of another run"
+    assert main(["run", str(drive), "--out", str(out), "--no-progress", "--force"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["results.nc", "summary.json"]
