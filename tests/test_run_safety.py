@@ -412,3 +412,34 @@ def test_a_folder_holding_a_checkpoint_is_refused_without_force_and_replaced_who
     assert (out / CHECKPOINT).read_bytes() == b"a checkpoint of another run"
     assert main(["run", str(drive), "--out", str(out), "--no-progress", "--force"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["results.nc", "summary.json"]
+
+
+def test_a_keyboard_interrupt_inside_the_run_keeps_the_chunks_and_the_last_checkpoint(reference, tmp_path,
+                                                                                        monkeypatch):
+    """A second Ctrl-C raises KeyboardInterrupt wherever the run is (here: inside a sample, as
+    the recorder takes it): the chunks written and the last checkpoint stay and --resume
+    reproduces the run."""
+    from beltdrive import simulation
+    from beltdrive.model import load_drive
+    from beltdrive.results import Recorder
+
+    drive_file, ref_dir = reference
+    ref = _read_all(ref_dir / "results.nc")
+    out = tmp_path / "out"
+    orig = Recorder.__call__
+
+    def call(self, t, y):
+        if t >= 0.0063 - 1e-12:
+            raise KeyboardInterrupt
+        orig(self, t, y)
+
+    monkeypatch.setattr(Recorder, "__call__", call)
+    drive = load_drive(drive_file)
+    first = simulation.simulate(drive, out_dir=out, progress=False)
+    monkeypatch.undo()
+    assert first.summary["status"] == "interrupted" and "second interrupt" in first.summary["message"]
+    n = _samples(out / "results.nc")
+    assert n == 30 and load(out / CHECKPOINT).n_samples == 30  # chunks of 10: t <= 0.0058 s
+    _assert_same_results(_read_all(out / "results.nc"), ref, n)
+    assert simulation.simulate(drive, out_dir=out, progress=False, resume=True).success
+    assert _assert_same_results(_read_all(out / "results.nc"), ref) == 0.0

@@ -241,7 +241,13 @@ class _Run:
             res.message = self.failure.message
         wall = self.wall_before + res.wall_time_s
         state_file = None
-        if self.out is not None:
+        if self.out is not None and not res.clean:
+            # cut by a KeyboardInterrupt (a second Ctrl-C): the state and the samples in memory may
+            # be inconsistent; results.nc keeps its chunks and the last checkpoint stays
+            self.rec.times, self.rec.data = [], {}
+            res.message += (" (a second interrupt: the samples after the last chunk written are lost; --resume "
+                            "continues from the last checkpoint)")
+        elif self.out is not None:
             self.rec.flush()
             if self.failure is not None:
                 k, t, y = self.fail_state
@@ -261,7 +267,7 @@ class _Run:
                              "max_energy_growth": self.limits.max_energy_growth}
         if self.failure is not None:
             summary["failure"] = self.failure.summary(state_file)
-        if self.out is not None and res.status == Status.INTERRUPTED:
+        if self.out is not None and res.status == Status.INTERRUPTED and (self.out / CHECKPOINT).exists():
             summary["checkpoint"] = CHECKPOINT
         outcome = RunOutcome(system=sysm, recorder=self.rec, integration=res, summary=summary)
         if sysm.has_contact:

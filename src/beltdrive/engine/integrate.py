@@ -59,6 +59,9 @@ class IntegrationResult:
     y: np.ndarray
     steps: int
     wall_time_s: float
+    #: false when a KeyboardInterrupt cut into a step or a sample: (t, y) and the data may then
+    #: disagree, and the samples in memory may be incomplete
+    clean: bool = True
 
     @property
     def success(self) -> bool:
@@ -217,8 +220,14 @@ def integrate(model, data, y0: np.ndarray, t_end: float, step: float, saveat: Sa
                     status, message = stop
                     break
     except KeyboardInterrupt:
-        status, message = Status.INTERRUPTED, f"interrupted at t = {t:.6g} s"
+        status, message, clean = Status.INTERRUPTED, f"interrupted at t = {t:.6g} s", False
+    except SystemError as exc:  # a KeyboardInterrupt raised while a compiled call returned
+        if not isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise
+        status, message, clean = Status.INTERRUPTED, f"interrupted at t = {t:.6g} s", False
+    else:
+        clean = True
     finally:
         bar.close()
     return IntegrationResult(status=status, message=message, t=t, y=y, steps=k,
-                             wall_time_s=time.perf_counter() - start)
+                             wall_time_s=time.perf_counter() - start, clean=clean)
