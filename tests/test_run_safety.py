@@ -189,6 +189,7 @@ def test_signal_leaves_readable_results_and_resume_reproduces_the_run(reference,
         assert part["_attrs"]["status"] == 3
     ck = load(out / CHECKPOINT)
     assert 0 < ck.n_samples <= n
+    assert main(["report", str(out)]) == 2  # stopped before the averaging window: said, no traceback
 
     assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume"]) == 0  # in this process
     whole = _read_all(out / "results.nc")

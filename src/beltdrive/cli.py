@@ -154,6 +154,24 @@ def _report(args: argparse.Namespace) -> int:
         print(f"error: {d}: no results.nc and summary.json (run `beltdrive run` first)", file=sys.stderr)
         return 2
     try:
+        summ = json.loads((d / "summary.json").read_text())
+    except (OSError, ValueError) as exc:
+        print(f"error: {d}/summary.json: cannot be read ({exc})", file=sys.stderr)
+        return 2
+    if summ.get("status") == "running":
+        print(f"error: {d}: the run has not finished (summary.json status 'running': it is still running, or it "
+              "was killed; resume it with beltdrive run ... --resume)", file=sys.stderr)
+        return 2
+    if summ.get("complete") is False:
+        t_stop, window = summ.get("t_end_s"), summ.get("window_s")
+        if t_stop is None or window is None or t_stop < window[0]:
+            print(f"error: {d}: the run is incomplete (status {summ.get('status')!r}) and stopped before its "
+                  f"averaging window {window} s: nothing to report (resume it with beltdrive run ... --resume)",
+                  file=sys.stderr)
+            return 2
+        print(f"note: {d}: the run is incomplete (status {summ.get('status')!r}, stopped at t = {t_stop:.6g} s); "
+              "the report covers the samples of the window up to there", file=sys.stderr)
+    try:
         rep = steady_report(d, args.drive)
     except (DriveFileError, KeyError) as exc:
         print(f"error: {d}: {exc}", file=sys.stderr)
