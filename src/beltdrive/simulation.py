@@ -118,6 +118,8 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     show = sol.progress if progress is None else progress
     if not hasattr(sysm, "model"):
         return _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat)
+    if resume and out_dir is None:
+        raise ResumeError("resume: needs the folder of the run (out_dir)")
     ck = check_resumable(out_dir, drive, t_end) if resume else None
     # Kernels loaded (or compiled, announced) before the clock of the integration starts.
     compile_info = prepare_kernels(sysm)
@@ -127,7 +129,7 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
         run.start()
         res = integrate(sysm.model, sysm.data, run.y_start, t_end, step, saveat, run.rec, progress=show,
                         k_start=run.k_start, monitor=run.monitor, stepper=stepper_of(drive))
-    return run.finish(res, compile_info)
+        return run.finish(res, compile_info)  # a first signal while finishing changes nothing
 
 
 def stepper_of(drive: Drive):
