@@ -18,6 +18,7 @@ import pytest
 from beltdrive.engine import SaveAt, build, integrate
 from beltdrive.engine.build import contact_model
 from beltdrive.engine.constants import KIND_SPEED, SET_SLIDING, SET_STICKING
+from beltdrive.engine.integrate import rk4_steps
 from beltdrive.engine.model import Layout, PulleyModel, new_data
 from beltdrive.engine.moreau_system import with_moreau
 from beltdrive.engine.profiles import encode
@@ -86,7 +87,7 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
     w2 = w1 + 3.0 * alpha_crit * (t2 - t1)
     prof = Table(type="table", time_s=[0.0, t1, t2, 1.0], value=[0.0, w1, w2, w2])
     sysm, _, _ = _ring_on_pulley(prof, mu=mu, mu0=mu0)
-    stepper = None
+    stepper = rk4_steps
     if method == "moreau_jean":
         sysm = with_moreau(sysm)
         stepper = sysm.stepper
