@@ -48,7 +48,8 @@ import scipy.linalg as sla
 
 from ..engine.belt import belt_forces, gather_elements
 from ..engine.bodies import gravity_torque, prescribed
-from ..engine.constants import STATUS_LCP_FAILED, STATUS_OK
+from ..engine.constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, STATUS_LCP_FAILED,
+                                STATUS_OK)
 from ..engine.contact import contact_apply, contact_kinematics
 from ..engine.lcp.assemble import ContactSets, ScaledLCP
 from ..engine.lcp.solve import solve_lcp
@@ -165,8 +166,6 @@ class MoreauJeanPrototype:
             gall = kin.g_all + self.lookahead
             act = kin.active
             if act.any():
-                from ..engine.constants import C_MAX_PENETRATION
-
                 cnt[C_MAX_PENETRATION] = max(cnt[C_MAX_PENETRATION], -gall[act].min())
         v_new = v_free + sla.lu_solve(lu, gen) if np.any(gen) else v_free
         om_new = np.where(pul.free, om_free + tq_imp / pul.J_P, om_next)
@@ -242,8 +241,6 @@ class MoreauJeanPrototype:
         sets_ = ContactSets(np.empty(0, dtype=np.int64), ar, ar.copy(), np.zeros(nc, dtype=np.bool_), z,
                             np.ones(nc, dtype=np.bool_), z.copy(), mu.copy(), mu.copy())
         sol = solve_lcp(prob, sets_, kin, self.contact_lcp, pul, d)
-        from ..engine.constants import C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE
-
         d.counters[C_LCP_SOLVES] += 1
         d.counters[C_MAX_LCP_SIZE] = max(d.counters[C_MAX_LCP_SIZE], sol.size)
         if not sol.ok:
