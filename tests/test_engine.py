@@ -429,6 +429,8 @@ def test_examples_match_the_oracle():
         drive = load_drive(path)
         if simulator_unsupported(drive):  # serpentine examples: `beltdrive analytic` only, for now
             continue
+        if drive.solver.integrator != "rk4":  # the oracle integrates RK4; Moreau-Jean: test_moreau.py
+            continue
         t_end = 40 * drive.solver.step_s
         drive = drive.model_copy(update={"solver": drive.solver.model_copy(update={"output_interval_s": t_end / 2})})
         eng = simulate(drive, progress=False, t_end=t_end)

@@ -36,6 +36,31 @@ def test_example_selects_moreau_jean():
     assert load_drive(EXAMPLES / "cepon2009_steady.toml").solver.integrator == "rk4"
 
 
+def test_simulate_runs_the_example_with_moreau_jean():
+    """``simulate`` of the example (its first 200 steps, a sample every 20): integrated by
+    Moreau-Jean (one contact LCP per step), and a sample's belt torque is the mean of the
+    torque impulses of the steps since the previous sample."""
+    from beltdrive.simulation import simulate
+
+    d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
+    d = d.model_copy(update={"solver": d.solver.model_copy(update={"output_interval_s": 20 * d.solver.step_s})})
+    out = simulate(d, progress=False, t_end=200 * d.solver.step_s)
+    assert out.success, out.integration.message
+    assert type(out.system).__name__ == "MoreauSystem"
+    assert out.summary["contact"]["lcp_solves"] == 200 and out.summary["contact"]["lcp_failures"] == 0
+    # the same 200 steps by hand, summing the torque impulses of the last 20
+    sysm = with_moreau(build(d))
+    h = d.solver.step_s
+    k, y, st = moreau_steps(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, 180, sysm.par)
+    imp = np.zeros(2)
+    for k0 in range(180, 200):
+        k, y, st = moreau_steps(sysm.model, sysm.data, y, 0.0, h, k0, k0 + 1, sysm.par)
+        imp += sysm.par.last_torque
+    np.testing.assert_allclose(out.recorder.data["belt_torque_Nm"][-1], imp / (20 * h), rtol=1e-9)
+    np.testing.assert_allclose(out.integration.y, y, rtol=0, atol=1e-12 * np.abs(y).max())
+    assert np.any(out.recorder.data["contact_set"][-1] == SET_STICKING)
+
+
 @pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),
                                         ({"theta": 1.5}, "theta")])
 def test_bad_solver_keys_are_refused(bad, field):
