@@ -190,3 +190,19 @@ def test_belt_wrapped_at_rest_neither_penetrates_nor_creeps():
     assert sysm.contact_counters()["lcp_failures"] == 0
     creep = np.abs(_angles_on_pulleys(sysm, y, nodes_on) - a0) * pul.radius[[k for _, k in nodes_on]]
     assert creep.max() < 1e-8  # m (measured: 6e-9 three nodes from a wrap edge, 1e-11 mid-wrap)
+
+
+def test_spinning_ring_keeps_its_hoop_tension_at_theta_one_half():
+    """The smooth part without contact: the free ring of ``examples/spinning_ring.toml`` (30 m/s)
+    settles at the hoop tension of a rotating string, T + 0.84 N = m v^2, 90.0 N (see the
+    example).  With theta = 1/2 (no numerical damping of the rotation) at 1e-4 s, five times
+    the stable RK4 step, Moreau-Jean holds it within 1 % (measured 90.5 N; theta > 1/2 damps the
+    rotation: README, *Moreau-Jean time stepping*)."""
+    from beltdrive.simulation import simulate
+
+    d = load_drive(EXAMPLES / "spinning_ring.toml")
+    d = d.model_copy(update={"solver": d.solver.model_copy(update={"integrator": "moreau_jean", "theta": 0.5,
+                                                                   "step_s": 1e-4})})
+    out = simulate(d, progress=False)
+    assert out.success
+    np.testing.assert_allclose(out.summary["belt"]["axial_force_mean_N"], 90.0, rtol=1e-2)
