@@ -133,15 +133,14 @@ def stages(system, t, y, data):
     closed."""
     model = system.model
     d = data.copy()
-    E, Ed, theta, om, alpha_p, torque_ext = kinematics(model, float(t), y)
-    h_belt, h_pul = smooth_forces(model, E, Ed, theta, alpha_p, torque_ext)
-    kin = contact_kinematics(model.contact, model.pulleys, E, Ed, theta, om)
+    E, Ed, qb, bs = kinematics(model, float(t), y)
+    h_belt, h_b = smooth_forces(model, E, Ed, qb, bs)
+    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
     if kin.idx.shape[0] == 0:
         return None
     hE = gather_elements(h_belt, model.belt.conn)
-    sets_, prob = lcp_assemble(kin, hE, h_pul, model.contact, model.pulleys, d)
-    return dict(E=E, Ed=Ed, theta=theta, om=om, h_belt=h_belt, h_pul=h_pul, hE=hE, kin=kin, sets=sets_, prob=prob,
-                data=d)
+    sets_, prob = lcp_assemble(kin, hE, h_b, model.contact, model.pulleys, model.bodies, bs, d)
+    return dict(E=E, Ed=Ed, qb=qb, bs=bs, h_belt=h_belt, h_b=h_b, hE=hE, kin=kin, sets=sets_, prob=prob, data=d)
 
 
 def interpolate_state(src, y, dst) -> np.ndarray:
@@ -185,26 +184,26 @@ def _loop_rhs(N, model, data, t, y, saved):
 @njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older engine
 def _loop_belt(N, model, t, y):
     for _ in range(N):
-        E, Ed, theta, om, alpha_p, torque_ext = kinematics(model, t, y)
-        smooth_forces(model, E, Ed, theta, alpha_p, torque_ext)
+        E, Ed, qb, bs = kinematics(model, t, y)
+        smooth_forces(model, E, Ed, qb, bs)
 
 
 @njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older engine
-def _loop_kinematics(N, model, E, Ed, theta, om):
+def _loop_kinematics(N, model, E, Ed, bs):
     for _ in range(N):
-        contact_kinematics(model.contact, model.pulleys, E, Ed, theta, om)
+        contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
 
 
 @njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older engine
-def _loop_assemble(N, model, kin, hE, h_pul, data):
+def _loop_assemble(N, model, kin, hE, h_b, bs, data):
     for _ in range(N):
-        lcp_assemble(kin, hE, h_pul, model.contact, model.pulleys, data)
+        lcp_assemble(kin, hE, h_b, model.contact, model.pulleys, model.bodies, bs, data)
 
 
 @njit(cache=False)  # not cached: a cached loop would keep an inlined copy of an older engine
-def _loop_solve(N, model, prob, sets_, kin, data):
+def _loop_solve(N, model, prob, sets_, kin, bs, data):
     for _ in range(N):
-        sol = solve_lcp(prob, sets_, kin, model.contact, model.pulleys, data)
+        sol = solve_lcp(prob, sets_, kin, model.contact, model.bodies, bs, data)
     return sol.size
 
 
@@ -213,7 +212,7 @@ def _loop_apply(N, model, sol, sets_, kin, data, saved):
     nq = model.layout.nq
     for _ in range(N):
         _restore(data, saved)
-        f = contact_apply(sol, sets_, kin, model.contact, model.belt, nq, model.layout.npul, data)
+        f = contact_apply(sol, sets_, kin, model.contact, model.belt, model.bodies, nq, model.layout.nb, data)
         mass_solve(model.belt.Ls, model.belt.first, f.gen)
 
 
@@ -241,17 +240,17 @@ def split_costs(system, states, reps=100) -> dict:
         parts["total"].append(_timed(_loop_rhs, model, data, float(t), y, saved, reps=reps))
         parts["element_forces"].append(_timed(_loop_belt, model, float(t), y, reps=reps))
         st = stages(system, t, y, saved)
-        E, Ed, theta, om, _, _ = kinematics(model, float(t), y)
-        parts["contact_detection"].append(_timed(_loop_kinematics, model, E, Ed, theta, om, reps=reps))
+        E, Ed, _, bs = kinematics(model, float(t), y)
+        parts["contact_detection"].append(_timed(_loop_kinematics, model, E, Ed, bs, reps=reps))
         if st is None:
             for k in ("lcp_assembly", "lcp_solution", "contact_forces"):
                 parts[k].append(0.0)
             continue
-        parts["lcp_assembly"].append(_timed(_loop_assemble, model, st["kin"], st["hE"], st["h_pul"], saved.copy(),
-                                            reps=reps))
-        parts["lcp_solution"].append(_timed(_loop_solve, model, st["prob"], st["sets"], st["kin"], saved.copy(),
-                                            reps=reps))
-        sol = solve_lcp(st["prob"], st["sets"], st["kin"], model.contact, model.pulleys, saved.copy())
+        parts["lcp_assembly"].append(_timed(_loop_assemble, model, st["kin"], st["hE"], st["h_b"], st["bs"],
+                                            saved.copy(), reps=reps))
+        parts["lcp_solution"].append(_timed(_loop_solve, model, st["prob"], st["sets"], st["kin"], st["bs"],
+                                            saved.copy(), reps=reps))
+        sol = solve_lcp(st["prob"], st["sets"], st["kin"], model.contact, model.bodies, st["bs"], saved.copy())
         data = saved.copy()
         parts["contact_forces"].append(_timed(_loop_apply, model, sol, st["sets"], st["kin"], data, saved, reps=reps))
         sizes.append(len(st["prob"].bs))

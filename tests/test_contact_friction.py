@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 
 from beltdrive.engine import SaveAt, build, integrate
-from beltdrive.engine.build import contact_model
+from beltdrive.engine.build import bodies_of, contact_model
 from beltdrive.engine.constants import KIND_SPEED, SET_SLIDING, SET_STICKING
 from beltdrive.engine.model import Layout, PulleyModel, new_data
 from beltdrive.engine.profiles import encode
@@ -45,8 +45,8 @@ def _ring_on_pulley(omega_profile, mu=MU, mu0=MU, n_el=24):
                       J_P=np.array([0.02]), kind=np.array([KIND_SPEED]), free=np.array([False]),
                       mu=np.array([mu]), mu0=np.array([mu0]), g=np.zeros(2))
     contact, points = contact_model(drive, ring.mesh, ring.path, pul)
-    model = ring.model._replace(layout=Layout(nq=ring.nq, npul=1), pulleys=pul, contact=contact,
-                                profiles=encode([omega_profile]))
+    model = ring.model._replace(layout=Layout(nq=ring.nq, nb=1), pulleys=pul, bodies=bodies_of(pul),
+                                contact=contact, profiles=encode([omega_profile]))
     nq = ring.nq
     sysm = replace(ring, model=model, data=new_data(points.n), points=points, route=[0], names=["p"],
                    theta0=np.zeros(1), y0=np.concatenate([ring.y0[:2 * nq], [0.0], [0.0]]))

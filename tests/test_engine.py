@@ -36,7 +36,7 @@ import pytest
 
 from beltdrive.engine import build
 from beltdrive.engine.belt import belt_forces, gather_elements, mass_solve
-from beltdrive.engine.bodies import gravity_torque, pulley_centres
+from beltdrive.engine.bodies import gravity_torque, inverse_inertia, pulley_centres
 from beltdrive.engine.constants import LEMKE_SOLVED, SET_STICKING
 from beltdrive.engine.contact import contact_kinematics
 from beltdrive.engine.lcp.assemble import full_scaled, lcp_assemble, scaled_matvec
@@ -44,7 +44,7 @@ from beltdrive.engine.lcp.lemke import check_solution as engine_check
 from beltdrive.engine.lcp.lemke import lemke as engine_lemke
 from beltdrive.engine.lcp.structured import BasisGeometry, structured_basis_solve
 from beltdrive.engine.lcp.warm import _basis_solution, lcp_warm, repair_basis
-from beltdrive.engine.rhs import kinematics, smooth_forces
+from beltdrive.engine.rhs import evaluate, kinematics, smooth_forces
 from beltdrive.model import load_drive, parse_drive
 from beltdrive.oracle import contact as oracle_contact
 from beltdrive.oracle.contact import ContactModel
@@ -142,20 +142,24 @@ def _stages(eng, t, y):
     """The engine's stages up to the LCP at (t, y), on a copy of its data."""
     model = eng.model
     data = eng.data.copy()
-    E, Ed, theta, om, alpha_p, torque_ext = kinematics(model, t, y)
-    h_belt, h_pul = smooth_forces(model, E, Ed, theta, alpha_p, torque_ext)
-    kin = contact_kinematics(model.contact, model.pulleys, E, Ed, theta, om)
-    sets_, prob = lcp_assemble(kin, gather_elements(h_belt, model.belt.conn), h_pul, model.contact,
-                               model.pulleys, data)
-    return dict(E=E, Ed=Ed, theta=theta, om=om, h_belt=h_belt, h_pul=h_pul, kin=kin, sets=sets_, prob=prob,
+    E, Ed, qb, bs = kinematics(model, t, y)
+    h_belt, h_b = smooth_forces(model, E, Ed, qb, bs)
+    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
+    sets_, prob = lcp_assemble(kin, gather_elements(h_belt, model.belt.conn), h_b, model.contact,
+                               model.pulleys, model.bodies, bs, data)
+    return dict(E=E, Ed=Ed, theta=qb, bs=bs, h_belt=h_belt, h_b=h_b, kin=kin, sets=sets_, prob=prob,
                 data=data, As=full_scaled(prob.Am, prob.dsc, prob.ks))
 
 
 def _geometry(eng, st):
     k, s, p, d = st["kin"], st["sets"], st["prob"], st["data"]
-    pul = eng.model.pulleys
-    return BasisGeometry(p.Am, p.dsc, p.b, s.iN, s.iH, k.idx, k.pulley, k.m, k.t, k.armN, k.armT, s.mu, s.mu0,
-                         s.stick, s.sgn, eng.model.contact.cc, pul.free, pul.J_P, d.ckey, d.cbuf)
+    bodies = eng.model.bodies
+    nb, nd = bodies.free.shape
+    Phi = np.zeros((nb, nd, nd))
+    for b in range(nb):
+        inverse_inertia(bodies, st["bs"], b, Phi[b])
+    return BasisGeometry(p.Am, p.dsc, p.b, s.iN, s.iH, k.idx, k.body, k.m, k.t, k.GN, k.GT, s.mu, s.mu0,
+                         s.stick, s.sgn, eng.model.contact.cc, bodies.free, Phi, d.ckey, d.cbuf)
 
 
 # --------------------------------------------------------------------------- belt
@@ -219,8 +223,12 @@ def test_contact_kinematics_match_the_oracle(paper):
         np.testing.assert_array_equal(kin.active, active)
         np.testing.assert_array_equal(kin.k_all, k_all)
         assert _rel(kin.g_all, g_all) < 1e-12
-        for key in ("gN", "gN_dot", "gT_dot", "m", "t", "armN", "armT", "wN", "wT"):
+        for key in ("gN", "gN_dot", "gT_dot", "m", "t", "wN", "wT"):
             assert _rel(getattr(kin, key), getattr(ost, key)) < 1e-12, key
+        # the body-Jacobian rows of a pulley (one coordinate) are the oracle's pulley entries of W
+        assert kin.GN.shape == (len(ost.idx), 1)
+        assert _rel(kin.GN[:, 0], ost.armN) < 1e-12 and _rel(kin.GT[:, 0], ost.armT) < 1e-12
+        np.testing.assert_array_equal(kin.body, eng.model.bodies.wheel_body[kin.pulley])
 
 
 def _oracle_lcp(ref, t, y, monkeypatch, method="compliance"):
@@ -394,6 +402,25 @@ def test_sample_records_what_the_oracle_records(case):
                 assert np.abs(a[fin] - b[fin]).max() <= 1e-9 * scale, key
 
 
+def test_a_sample_is_the_first_stage_of_the_next_step(paper):
+    """The evaluation a sample takes on a probe of the data is, bit for bit, the one RK4's next
+    step evaluates first at the saved state (same state, same warm-start memory), and the probe
+    leaves the run's memory and counters as they were."""
+    drive, eng, ref, t, y = paper
+    run = eng.copy()
+    before = run.data.copy()
+    ev_sample = evaluate(run.model, run.data.probe(), t, y)
+    for key in ("memN", "memH", "memK", "counters"):
+        np.testing.assert_array_equal(getattr(before, key), getattr(run.data, key))
+    ev_step = evaluate(run.model, run.data, t, y)  # stage 1 of the step from (t, y)
+    assert ev_sample.status == ev_step.status == 0
+    np.testing.assert_array_equal(ev_sample.dy, ev_step.dy)
+    np.testing.assert_array_equal(ev_sample.Q_belt, ev_step.Q_belt)
+    for key in ("lamN", "lamT", "sets"):
+        np.testing.assert_array_equal(getattr(ev_sample.forces, key), getattr(ev_step.forces, key))
+    assert len(ev_step.forces.lamN) > 20
+
+
 def test_paper_state_has_sticking_points(paper):
     drive, eng, ref, t, y = paper
     rec = eng.sample(t, y, np.array([0.5]))
@@ -508,11 +535,11 @@ def test_each_case_runs_its_branches_of_the_engine(paper):
     exists for were executed."""
     want = {
         "two-pulley": {"speed-driven", "torque-driven", "sticking"},
-        "three-pulley": {"speed-driven", "torque-driven", "free-pulley-delassus", "free-pulley-torque",
-                         "free-pulley-woodbury"},
-        "eccentric": {"torque-driven", "free-pulley-delassus", "free-pulley-torque"},
-        "free-pulley": {"free-pulley-delassus", "free-pulley-torque", "free-pulley-woodbury"},
-        "gravity": {"torque-driven", "free-pulley-delassus"},
+        "three-pulley": {"speed-driven", "torque-driven", "free-body-delassus", "free-body-force",
+                         "free-body-woodbury"},
+        "eccentric": {"torque-driven", "free-body-delassus", "free-body-force"},
+        "free-pulley": {"free-body-delassus", "free-body-force", "free-body-woodbury"},
+        "gravity": {"torque-driven", "free-body-delassus"},
     }
     spec = {}
     for name in want:

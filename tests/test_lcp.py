@@ -346,8 +346,9 @@ def _warm(A, b, guess, rounds=8, search=40, nH=0, mu0=None):
     nr = nN + nH
     ks = (nN, nH, np.arange(nH, dtype=np.int64), np.asarray(mu0 if mu0 is not None else np.zeros(0), dtype=float))
     e, ei, eb = np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=bool)
-    geo = BasisGeometry(np.zeros((0, 0)), e, e, ei, ei, ei, ei, np.zeros((0, 2)), np.zeros((0, 2)), e, e, e, e, eb,
-                        e, np.zeros((0, 0)), eb, e, np.zeros(1, dtype=np.int64), np.zeros(1))
+    geo = BasisGeometry(np.zeros((0, 0)), e, e, ei, ei, ei, ei, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 1)),
+                        np.zeros((0, 1)), e, e, eb, e, np.zeros((0, 0)), np.zeros((0, 1), dtype=bool),
+                        np.zeros((0, 1, 1)), np.zeros(1, dtype=np.int64), np.zeros(1))
     Am = np.ascontiguousarray(A[:nr, :nr], dtype=float)
     method, x, y, basis, nfact, _ = lcp_warm(Am, np.asarray(b, dtype=float), np.asarray(guess, dtype=bool),
                                              float(np.abs(A).max()), ks, 1e-7, rounds, search, np.ones(n), geo, False)

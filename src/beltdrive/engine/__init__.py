@@ -3,7 +3,8 @@ uncompiled with ``NUMBA_DISABLE_JIT=1``).
 
 * :mod:`.model`: the immutable :class:`~.model.Model` and the mutable :class:`~.model.Data`;
   :mod:`.build` builds them from a drive file, :mod:`.system` holds them for Python;
-* physics: :mod:`.belt` (element forces, mass solve), :mod:`.bodies` (pulleys),
+* physics: :mod:`.belt` (element forces, mass solve), :mod:`.bodies` (the bodies: their
+  coordinates, inertia and wheel kinematics, the one interface of the contact code to them),
   :mod:`.profiles`, :mod:`.contact` (kinematics, forces), :mod:`.lcp` (assembly, structured
   solve, warm start, Lemke, policy), :mod:`.rhs` (the right-hand side in stages);
 * :mod:`.integrate`: RK4 over (model, data), the output specification, the run;

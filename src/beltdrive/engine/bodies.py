@@ -1,42 +1,126 @@
-"""The rigid bodies: pulleys on revolute joints to ground (Section 2, Eqs. 14-15).
+"""The rigid bodies, and the one interface through which the rest of the engine sees them.
 
-A pulley declares here what the rest of the engine needs of it:
+A body declares (in :class:`~beltdrive.engine.model.BodyModel`) its degrees of freedom: a block
+of ``ndof`` coordinates of the state's body block (``dof0`` its first), which of them are free
+(integrated under forces) and which prescribed (a speed profile: the acceleration is the
+profile's derivative, the force is an output).  Each evaluation it states, in a
+:class:`BodyState` built by :func:`body_kinematics`:
 
-* its degree of freedom, the angle theta (:class:`~beltdrive.engine.model.Layout`), driven by a
-  speed profile (prescribed: its acceleration is the profile's derivative and the joint torque is
-  an output) or integrated under a torque (``free``);
-* its kinematics: the geometric centre ``P + A(theta) u_e`` (:func:`pulley_centres`), whose
-  velocity is ``omega x (c - P)``;
-* its inverse inertia about P, ``1/J_P`` with ``J_P = J + m |e|^2``, where free
-  (:func:`free_accelerations`, :func:`add_contact_torques`);
-* the torque of its weight about P (:func:`gravity_torque`).
+* its velocity coordinates ``u`` (prescribed ones from their profile) and prescribed
+  accelerations, and the applied generalised forces;
+* its **inertia block** ``M`` (ndof x ndof) over its free coordinates, whose inverse, the
+  inverse-inertia block, :func:`minv_times` applies and :func:`inverse_inertia` forms (zero
+  rows and columns for prescribed coordinates: a prescribed motion takes any force);
+* the **kinematics of its wheels** (the circles the belt touches): centre ``c`` and radius, and the
+  rigid velocity field of the wheel, ``v(x) = V + omega z x (x - O)`` with reference point O,
+  linear in u (``V = JV u``, ``omega = Jw u``) plus the bias accelerations ``aO``, ``alpha_b``
+  (the parts of dV/dt and d omega/dt not proportional to du/dt).  The velocity of a material
+  point x of the wheel is therefore ``v(x) = J(x) u`` with the Jacobian
+  ``J(x) = JV + (z x (x - O)) Jw`` (2 x ndof), which :mod:`beltdrive.engine.contact` projects on
+  the contact directions (the body-Jacobian rows G of each contact point).
+
+The contact code (:mod:`.contact`, :mod:`.lcp`) uses only this interface: the Delassus term of two
+contact points on one body is ``G_r M^-1 G_q^T``, a low-rank update of rank ndof per body.  A new
+body type (a tensioner arm, an idler on a lever) adds its branch to the functions of this module
+and its fields to the model; the contact and LCP code stay as they are.
+
+Body types:
+
+* ``BODY_PULLEY``: a pulley on a revolute joint to ground at P (Section 2, Eqs. 14-15); one
+  coordinate, its angle theta; O = P, V = 0, Jw = 1, no bias; the geometric centre
+  ``P + A(theta) u_e`` (eccentricity u_e); inverse inertia ``1/J_P`` about P,
+  ``J_P = J + m |e|^2``; the torque of its weight about P.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from .constants import JIT, KIND_SPEED, KIND_TORQUE
+from .constants import BODY_PULLEY, JIT, KIND_SPEED, KIND_TORQUE
 from .profiles import profile_value
 
-__all__ = ["pulley_centres", "gravity_torque", "prescribed", "free_accelerations", "add_contact_torques",
-           "joint_torques"]
+__all__ = ["BodyState", "pulley_centres", "wheel_centres", "wheel_angles", "gravity_torque", "body_kinematics", "body_forces", "minv_times",
+           "inverse_inertia", "free_accelerations", "add_generalised_forces", "wheel_torques", "joint_torques"]
+
+
+class BodyState(NamedTuple):
+    """What the bodies state at one evaluation (arrays over the wheels ``k`` or over the body
+    coordinates ``i``, blocks over the bodies ``b``).
+
+    ``u`` (nb,) the velocity coordinates (prescribed ones from their profile), ``alpha_p`` (nb,)
+    prescribed accelerations (0 where free), ``Q_ext`` (nb,) applied generalised forces [N m];
+    ``M`` (nbody, nd, nd) the inertia blocks of the free coordinates (see :func:`minv_times`); per wheel: centre ``c`` (nw, 2) [m],
+    reference point ``O`` (nw, 2), its velocity ``V`` (nw, 2) [m/s], angular velocity ``w`` (nw,)
+    [rad/s], the Jacobians ``J`` (nw, 3, nd) of (V_x, V_y, omega) with respect to the body's
+    velocity coordinates, and the bias accelerations ``bias`` (nw, 3): (aO_x, aO_y, alpha_b)."""
+
+    u: np.ndarray
+    alpha_p: np.ndarray
+    Q_ext: np.ndarray
+    M: np.ndarray
+    c: np.ndarray
+    O: np.ndarray
+    V: np.ndarray
+    w: np.ndarray
+    J: np.ndarray
+    bias: np.ndarray
+
+
+@njit(inline="always", **JIT)
+def _pulley_centre(Pj, ecc, k, theta, out):
+    """Geometric centre P + A(theta) u_e of pulley k into ``out`` (2,) [m] (Eq. 15)."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    out[0] = Pj[k, 0] + (c * ecc[k, 0] - s * ecc[k, 1])
+    out[1] = Pj[k, 1] + (s * ecc[k, 0] + c * ecc[k, 1])
 
 
 @njit(**JIT)
 def pulley_centres(theta, Pj, ecc):
-    """Geometric centres P + A(theta) u_e (np, 2) [m] (Eq. 15)."""
+    """Geometric centres P + A(theta) u_e (np, 2) [m] of pulleys at the angles theta (Eq. 15)."""
     npul = Pj.shape[0]
     cs = np.empty((npul, 2))
     for k in range(npul):
-        c = math.cos(theta[k])
-        s = math.sin(theta[k])
-        cs[k, 0] = Pj[k, 0] + (c * ecc[k, 0] - s * ecc[k, 1])
-        cs[k, 1] = Pj[k, 1] + (s * ecc[k, 0] + c * ecc[k, 1])
+        _pulley_centre(Pj, ecc, k, theta[k], cs[k])
     return cs
+
+
+@njit(**JIT)
+def wheel_centres(model, qb):
+    """The centre of every wheel (np, 2) [m] at the body coordinates ``qb``."""
+    bodies = model.bodies
+    pul = model.pulleys
+    c = np.empty((pul.P.shape[0], 2))
+    for b in range(bodies.kind.shape[0]):
+        if bodies.kind[b] == BODY_PULLEY:
+            k = bodies.wheel[b]
+            _pulley_centre(pul.P, pul.ecc, k, qb[bodies.dof0[b]], c[k])
+    return c
+
+
+@njit(**JIT)
+def wheel_angles(model, qb):
+    """The angle of every wheel [rad] at the body coordinates ``qb`` (a pulley: its coordinate)."""
+    bodies = model.bodies
+    out = np.zeros(model.pulleys.P.shape[0])
+    for b in range(bodies.kind.shape[0]):
+        if bodies.kind[b] == BODY_PULLEY:
+            out[bodies.wheel[b]] = qb[bodies.dof0[b]]
+    return out
+
+
+@njit(inline="always", **JIT)
+def _weight_torque(ecc, mass, g, k, theta):
+    """Torque about P of pulley k's weight acting at its geometric centre [N m]."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    ax = c * ecc[k, 0] - s * ecc[k, 1]
+    ay = s * ecc[k, 0] + c * ecc[k, 1]
+    return mass[k] * (ax * g[1] - ay * g[0])
 
 
 @njit(**JIT)
@@ -45,58 +129,161 @@ def gravity_torque(theta, ecc, mass, g):
     npul = theta.shape[0]
     out = np.zeros(npul)
     for k in range(npul):
-        c = math.cos(theta[k])
-        s = math.sin(theta[k])
-        ax = c * ecc[k, 0] - s * ecc[k, 1]
-        ay = s * ecc[k, 0] + c * ecc[k, 1]
-        out[k] = mass[k] * (ax * g[1] - ay * g[0])
+        out[k] = _weight_torque(ecc, mass, g, k, theta[k])
     return out
 
 
 @njit(inline="always", **JIT)
-def prescribed(pulleys, prof, t, omega):
-    """Angular velocities (the profile where speed-driven, the state otherwise), prescribed
-    accelerations (0 where not prescribed) and external torques at time t."""
-    npul = omega.shape[0]
-    om = omega.copy()
-    alpha = np.zeros(npul)
-    torque = np.zeros(npul)
-    for k in range(npul):
-        if pulleys.kind[k] == KIND_SPEED:
-            om[k], alpha[k] = profile_value(prof, k, t)  # branch: speed-driven
-        elif pulleys.kind[k] == KIND_TORQUE:
-            torque[k] = profile_value(prof, k, t)[0]  # branch: torque-driven
-    return om, alpha, torque
+def body_kinematics(model, t, qb, ub):
+    """The :class:`BodyState` at time t with body coordinates ``qb`` and velocities ``ub``."""
+    bodies = model.bodies
+    pul = model.pulleys
+    nb = ub.shape[0]
+    nbody = bodies.kind.shape[0]
+    nd = bodies.free.shape[1]
+    nw = pul.P.shape[0]
+    u = ub.copy()
+    alpha_p = np.zeros(nb)
+    Q_ext = np.zeros(nb)
+    M = np.zeros((nbody, nd, nd))
+    c = np.empty((nw, 2))
+    O = np.empty((nw, 2))
+    V = np.zeros((nw, 2))
+    w = np.empty(nw)
+    J = np.zeros((nw, 3, nd))
+    bias = np.zeros((nw, 3))
+    for b in range(nbody):
+        if bodies.kind[b] == BODY_PULLEY:
+            k = bodies.wheel[b]
+            i = bodies.dof0[b]
+            if pul.kind[k] == KIND_SPEED:
+                u[i], alpha_p[i] = profile_value(model.profiles, k, t)  # branch: speed-driven
+            elif pul.kind[k] == KIND_TORQUE:
+                Q_ext[i] = profile_value(model.profiles, k, t)[0]  # branch: torque-driven
+            M[b, 0, 0] = pul.J_P[k]
+            _pulley_centre(pul.P, pul.ecc, k, qb[i], c[k])
+            O[k, 0] = pul.P[k, 0]
+            O[k, 1] = pul.P[k, 1]
+            w[k] = u[i]
+            J[k, 2, 0] = 1.0
+    return BodyState(u, alpha_p, Q_ext, M, c, O, V, w, J, bias)
 
 
 @njit(inline="always", **JIT)
-def free_accelerations(pulleys, torque, alpha_p):
-    """Angular accelerations without contact forces: torque / J_P where free (Eq. 14 reduced to
-    the joint angle), the prescribed acceleration elsewhere."""
-    npul = torque.shape[0]
-    h_pul = np.empty(npul)
-    for k in range(npul):
-        h_pul[k] = torque[k] / pulleys.J_P[k] if pulleys.free[k] else alpha_p[k]
-    return h_pul
+def body_forces(model, qb, bs):
+    """The generalised forces on the bodies without the belt: applied forces plus weight [N m]."""
+    bodies = model.bodies
+    pul = model.pulleys
+    Q = bs.Q_ext.copy()
+    for b in range(bodies.kind.shape[0]):
+        if bodies.kind[b] == BODY_PULLEY:
+            k = bodies.wheel[b]
+            i = bodies.dof0[b]
+            Q[i] += _weight_torque(pul.ecc, pul.mass, pul.g, k, qb[i])
+    return Q
 
 
 @njit(inline="always", **JIT)
-def add_contact_torques(pulleys, h_pul, belt_torque):
-    """Add the belt's torque (through the inverse inertia) to the free pulleys' accelerations."""
-    for k in range(h_pul.shape[0]):
-        if pulleys.free[k]:
-            h_pul[k] += belt_torque[k] / pulleys.J_P[k]  # branch: free-pulley-torque
+def minv_times(bodies, bs, b, v, out):
+    """``out = M_b^-1 v`` on body b's free coordinates (0 on its prescribed ones): Gaussian
+    elimination on the free block (symmetric positive definite, no pivoting), so that one
+    coordinate gives ``v / M`` exactly.  ``v``, ``out``: length nd (body-local coordinates)."""
+    n = bodies.ndof[b]
+    M = bs.M[b]
+    fr = bodies.free[b]
+    for d in range(out.shape[0]):
+        out[d] = 0.0
+    if n == 1:
+        if fr[0]:
+            out[0] = v[0] / M[0, 0]
+        return
+    A = np.zeros((n, n))
+    x = np.zeros(n)
+    for d in range(n):
+        if fr[d]:
+            x[d] = v[d]
+            for e in range(n):
+                if fr[e]:
+                    A[d, e] = M[d, e]
+        else:
+            A[d, d] = 1.0
+    for p in range(n):
+        for r in range(p + 1, n):
+            f = A[r, p] / A[p, p]
+            if f != 0.0:
+                for e in range(p, n):
+                    A[r, e] -= f * A[p, e]
+                x[r] -= f * x[p]
+    for p in range(n - 1, -1, -1):
+        s = x[p]
+        for e in range(p + 1, n):
+            s -= A[p, e] * x[e]
+        out[p] = s / A[p, p] if fr[p] else 0.0
+
+
+@njit(inline="always", **JIT)
+def inverse_inertia(bodies, bs, b, out):
+    """The inverse-inertia block of body b, ``M_b^-1`` on its free coordinates (0 rows and columns
+    on prescribed ones), into ``out`` (nd, nd)."""
+    nd = out.shape[0]
+    e_ = np.zeros(nd)
+    col = np.zeros(nd)
+    for e in range(nd):
+        e_[:] = 0.0
+        e_[e] = 1.0
+        minv_times(bodies, bs, b, e_, col)
+        for d in range(nd):
+            out[d, e] = col[d]
+
+
+@njit(inline="always", **JIT)
+def free_accelerations(bodies, bs, Q):
+    """Accelerations of the body coordinates without the belt: ``M^-1 Q`` on each body's free
+    coordinates (Eq. 14 reduced to the body's coordinates), the prescribed acceleration elsewhere."""
+    h = bs.alpha_p.copy()
+    add_generalised_forces(bodies, bs, h, Q)
+    return h
+
+
+@njit(inline="always", **JIT)
+def add_generalised_forces(bodies, bs, h, Q):
+    """``h += M^-1 Q`` on every body's free coordinates (prescribed ones keep their acceleration)."""
+    nd = bodies.free.shape[1]
+    x = np.empty(nd)
+    for b in range(bodies.kind.shape[0]):
+        o = bodies.dof0[b]
+        n = bodies.ndof[b]
+        minv_times(bodies, bs, b, Q[o:o + n], x)
+        for d in range(n):
+            if bodies.free[b, d]:
+                h[o + d] += x[d]  # branch: free-body-force
 
 
 @njit(**JIT)
-def joint_torques(pulleys, theta, alpha_p, torque_ext, belt_torque):
-    """The torque each joint carries: the applied torque where free; where speed-driven the joint
-    torque that realises the prescribed motion, J_P alpha - belt torque - weight torque."""
-    grav = gravity_torque(theta, pulleys.ecc, pulleys.mass, pulleys.g)
-    out = np.empty(theta.shape[0])
-    for k in range(theta.shape[0]):
-        if pulleys.free[k]:
-            out[k] = torque_ext[k]
-        else:
-            out[k] = pulleys.J_P[k] * alpha_p[k] - belt_torque[k] - grav[k]
+def wheel_torques(model, Q):
+    """The torque on each wheel about its joint from the generalised forces ``Q`` on the bodies
+    [N m] (a pulley: its one coordinate)."""
+    bodies = model.bodies
+    out = np.zeros(model.pulleys.P.shape[0])
+    for b in range(bodies.kind.shape[0]):
+        if bodies.kind[b] == BODY_PULLEY:
+            out[bodies.wheel[b]] = Q[bodies.dof0[b]]
+    return out
+
+
+@njit(**JIT)
+def joint_torques(model, qb, alpha_p, Q_ext, Q_belt):
+    """The torque each pulley's joint carries: the applied torque where free; where speed-driven
+    the joint torque that realises the prescribed motion, J_P alpha - belt torque - weight torque."""
+    bodies = model.bodies
+    pul = model.pulleys
+    out = np.zeros(pul.P.shape[0])
+    for b in range(bodies.kind.shape[0]):
+        if bodies.kind[b] == BODY_PULLEY:
+            k = bodies.wheel[b]
+            i = bodies.dof0[b]
+            if bodies.free[b, 0]:
+                out[k] = Q_ext[i]
+            else:
+                out[k] = pul.J_P[k] * alpha_p[i] - Q_belt[i] - _weight_torque(pul.ecc, pul.mass, pul.g, k, qb[i])
     return out

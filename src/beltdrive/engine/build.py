@@ -13,12 +13,13 @@ from ..element import element_data, expand, shape, shape_dx
 from ..model import Drive
 from ..profiles import final_value
 from .belt import skyline_cholesky, skyline_envelope
-from .constants import CHECK_TOL, DRIVE_KINDS, KIND_SPEED, VELOCITY_TOL_FRACTION
-from .model import BeltModel, ContactModel, Layout, Model, PulleyModel, new_data
+from .constants import BODY_PULLEY, CHECK_TOL, DRIVE_KINDS, KIND_SPEED, VELOCITY_TOL_FRACTION
+from .model import BeltModel, BodyModel, ContactModel, Layout, Model, PulleyModel, new_data
 from .profiles import encode, profile_value
 from .system import ContactPoints, System
 
-__all__ = ["build", "belt_path_of", "natural_length_of", "contact_points", "contact_model", "model_step_of"]
+__all__ = ["build", "belt_path_of", "natural_length_of", "contact_points", "contact_model", "model_step_of",
+           "bodies_of"]
 
 
 def belt_path_of(drive: Drive) -> geometry.BeltPath:
@@ -75,6 +76,15 @@ def _pulleys(drive: Drive, g: np.ndarray) -> PulleyModel:
         mu0=np.array([p.mu_static for p in ps], dtype=float),
         g=g,
     )
+
+
+def bodies_of(pul: PulleyModel) -> BodyModel:
+    """The bodies of a drive and their coordinates: one pulley body (one coordinate, its angle;
+    free unless speed-driven) per pulley, in the order of the pulleys."""
+    npul = pul.P.shape[0]
+    return BodyModel(kind=np.full(npul, BODY_PULLEY, dtype=np.int64), dof0=np.arange(npul, dtype=np.int64),
+                     ndof=np.ones(npul, dtype=np.int64), free=np.ascontiguousarray(pul.free.reshape(npul, 1)),
+                     wheel=np.arange(npul, dtype=np.int64), wheel_body=np.arange(npul, dtype=np.int64))
 
 
 def _velocity_tolerances(drive: Drive, path, natural_length: float, pul: PulleyModel) -> tuple[float, float]:
@@ -168,8 +178,9 @@ def build(drive: Drive) -> System:
     npul = len(drive.pulleys)
     contact, points = contact_model(drive, mesh, path, pul, enabled=bool(drive.contact.enabled and npul > 0))
     profiles = encode([p.drive.profile for p in drive.pulleys])
-    layout = Layout(nq=mesh.nq, npul=npul)
-    model = Model(layout=layout, belt=belt, pulleys=pul, contact=contact, profiles=profiles)
+    bodies = bodies_of(pul)
+    layout = Layout(nq=mesh.nq, nb=int(bodies.ndof.sum()))
+    model = Model(layout=layout, belt=belt, pulleys=pul, bodies=bodies, contact=contact, profiles=profiles)
     # initial state: the belt laid on its path, the pulleys at their initial angles and speeds
     nodes, nodes_dot = geometry.place_belt(path, n, L0, speed=b.initial_speed_m_s)
     theta0 = np.array([p.initial_angle_rad for p in drive.pulleys], dtype=float)

@@ -36,6 +36,10 @@ STATUS_DIVERGED = int(Status.DIVERGED)
 KIND_FREE, KIND_TORQUE, KIND_SPEED = 0, 1, 2
 DRIVE_KINDS = {"free": KIND_FREE, "torque": KIND_TORQUE, "speed": KIND_SPEED}
 
+# --------------------------------------------------------------------------- body types (engine/bodies.py)
+#: a pulley on a revolute joint to ground (one coordinate: its angle)
+BODY_PULLEY = 0
+
 # --------------------------------------------------------------------------- profiles
 PROFILE_CONSTANT, PROFILE_RAMP, PROFILE_RAMP_HARMONIC, PROFILE_TABLE = 0, 1, 2, 3
 #: columns of a profile term row: [type, start, value, ramp_time, amplitude, frequency, phase]

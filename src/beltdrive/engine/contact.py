@@ -1,16 +1,20 @@
 """Contact kinematics and contact forces (Section 3: Eqs. 15-24, 28-29, 40).
 
-For belt point r (= S(x) e) and pulley k with geometric centre c = P + A(theta) u_e, radius R:
-outward normal ``m = (r - c)/|r - c|``, tangent ``t = rot90(m)`` (the running direction on a
-counterclockwise wrap); gap ``g_N = |r - c| - R`` (negative: penetration);
-``gN_dot = m . (r_dot - c_dot)``, ``gT_dot = t . (r_dot - v_pulley)`` (the belt's velocity relative
-to the pulley's material point at C2: the point at the belt point, C2 = r, with
-``contact.tangential_reference = "coincident"``, the default, or the surface point C2 = c + R m with
-"surface"; a deviation from the paper where the gap is not zero, issue 13); ``g_ddot = W^T q_ddot + w`` with the belt part
-``S^T m`` (``S^T t``), the pulley part (``arm``) ``-(c - P) x m`` (``-(C2 - P) x t``) and w from the
-quadratic velocity terms.  A positive lambda_N pushes the belt away from the pulley, a positive
-lambda_T pushes it forward along t (the paper's W_N has the opposite sign; the equations are the
-same).
+For belt point r (= S(x) e) and wheel k (a pulley) of radius R, with the centre c and the rigid
+velocity field ``v_b(x) = V + omega z x (x - O)`` its body states
+(:class:`~beltdrive.engine.bodies.BodyState`): outward normal ``m = (r - c)/|r - c|``, tangent
+``t = rot90(m)`` (the running direction on a counterclockwise wrap); gap ``g_N = |r - c| - R``
+(negative: penetration); ``gN_dot = m . (r_dot - c_dot)``, ``gT_dot = t . (r_dot - v_b(C2))`` (the
+belt's velocity relative to the wheel's material point at C2: the point at the belt point,
+C2 = r, with ``contact.tangential_reference = "coincident"``, the default, or the surface point
+C2 = c + R m with "surface"; a deviation from the paper where the gap is not zero, issue 13);
+``g_ddot = W^T q_ddot + w``.  The belt part of W is ``S^T m`` (``S^T t``); the body part is the
+body-Jacobian row ``G_N = -m . J(c)`` (``G_T = -t . J(C2)``), J(x) the Jacobian of the velocity of
+the body's material point x with respect to the body's velocity coordinates (a pulley on a fixed
+joint: ``-(c - P) x m``, ``-(C2 - P) x t``, Eqs. 15-24); w collects the quadratic velocity terms and
+the body's bias accelerations.  G is also the map from the contact force to the generalised force
+on the body.  A positive lambda_N pushes the belt away from the pulley, a positive lambda_T
+pushes it forward along t (the paper's W_N has the opposite sign; the equations are the same).
 """
 
 from __future__ import annotations
@@ -21,7 +25,6 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .bodies import pulley_centres
 from .constants import EDGE_GAP_FRACTION, JIT, SET_IMPACT, SET_SLIDING, SET_STICKING, STICK_MARGIN
 
 __all__ = ["Kinematics", "ContactForces", "contact_kinematics", "contact_apply", "no_kinematics"]
@@ -31,19 +34,21 @@ _JIT = JIT
 
 class Kinematics(NamedTuple):
     """Kinematics of the closed active points (arrays over those points: material point ``idx``,
-    ``pulley``, gaps and rates, normal ``m`` and tangent ``t`` (n, 2), pulley entries ``armN``,
-    ``armT`` of W, the velocity terms ``wN``, ``wT``) and of all points (``g_all`` the gap to the
-    nearest pulley ``k_all``; ``active``)."""
+    wheel ``pulley`` and the ``body`` carrying it, gaps and rates, normal ``m`` and tangent ``t``
+    (n, 2), the body-Jacobian rows ``GN``, ``GT`` (n, nd) of W (body-local coordinates), the
+    velocity terms ``wN``, ``wT``) and of all points (``g_all`` the gap to the nearest pulley
+    ``k_all``; ``active``)."""
 
     idx: np.ndarray
     pulley: np.ndarray
+    body: np.ndarray
     gN: np.ndarray
     gN_dot: np.ndarray
     gT_dot: np.ndarray
     m: np.ndarray
     t: np.ndarray
-    armN: np.ndarray
-    armT: np.ndarray
+    GN: np.ndarray
+    GT: np.ndarray
     wN: np.ndarray
     wT: np.ndarray
     g_all: np.ndarray
@@ -53,11 +58,11 @@ class Kinematics(NamedTuple):
 
 class ContactForces(NamedTuple):
     """Contact forces of the closed active points (``lamN``, ``lamT`` [N], ``sets`` SET_*), their
-    generalised nodal force ``gen`` and the belt torque on each pulley [N m]; ``resid`` the
-    residual of the LCP."""
+    generalised nodal force ``gen`` and the generalised force ``Q`` on the body coordinates
+    (a pulley: the belt's torque about its joint [N m]); ``resid`` the residual of the LCP."""
 
     gen: np.ndarray
-    torque: np.ndarray
+    Q: np.ndarray
     lamN: np.ndarray
     lamT: np.ndarray
     sets: np.ndarray
@@ -65,16 +70,17 @@ class ContactForces(NamedTuple):
 
 
 @njit(**_JIT)
-def no_kinematics(n_points):
+def no_kinematics(n_points, nd):
     """The kinematics of a belt without contact: no closed point."""
     e = np.empty(0)
     ei = np.empty(0, dtype=np.int64)
-    return Kinematics(ei, ei, e, e, e, np.empty((0, 2)), np.empty((0, 2)), e, e, e, e, np.full(n_points, np.inf),
+    eg = np.empty((0, nd))
+    return Kinematics(ei, ei, ei, e, e, e, np.empty((0, 2)), np.empty((0, 2)), eg, eg, e, e, np.full(n_points, np.inf),
                       np.zeros(n_points, dtype=np.int64), np.zeros(n_points, dtype=np.bool_))
 
 
 @njit(inline="always", **_JIT)
-def contact_kinematics(contact, pulleys, E, Ed, theta, om):
+def contact_kinematics(contact, pulleys, bodies, bs, E, Ed):
     """Gaps of all possible contact points, the active closed ones and their kinematics
     (Eqs. 15-24), as a :class:`Kinematics`.
 
@@ -88,13 +94,17 @@ def contact_kinematics(contact, pulleys, E, Ed, theta, om):
     first_pt = contact.first_pt
     L = contact.L
     coincident = contact.coincident
-    Pj = pulleys.P
-    ecc = pulleys.ecc
     radius = pulleys.radius
+    wheel_body = bodies.wheel_body
+    nd = bodies.free.shape[1]
     P = elem.shape[0]
-    npul = Pj.shape[0]
+    npul = radius.shape[0]
     n = E.shape[0]
-    cs = pulley_centres(theta, Pj, ecc)
+    cs = bs.c
+    Ob = bs.O
+    Vb = bs.V
+    Jb = bs.J
+    bias = bs.bias
     r = np.empty((P, 2))
     v = np.empty((P, 2))
     g_all = np.empty(P)
@@ -157,22 +167,24 @@ def contact_kinematics(contact, pulleys, E, Ed, theta, om):
             idx[c] = p
             c += 1
     kk = np.empty(cnt, dtype=np.int64)
+    kb = np.empty(cnt, dtype=np.int64)
     gN = np.empty(cnt)
     gN_dot = np.empty(cnt)
     gT_dot = np.empty(cnt)
     m = np.empty((cnt, 2))
     t = np.empty((cnt, 2))
-    armN = np.empty(cnt)
-    armT = np.empty(cnt)
+    GN = np.empty((cnt, nd))
+    GT = np.empty((cnt, nd))
     wN = np.empty(cnt)
     wT = np.empty(cnt)
     for i in range(cnt):
         p = idx[i]
         k = k_all[p]
         kk[i] = k
+        kb[i] = wheel_body[k]
         gN[i] = g_all[p]
         R = radius[k]
-        w = om[k]
+        w = bs.w[k]
         dx = r[p, 0] - cs[k, 0]
         dy = r[p, 1] - cs[k, 1]
         rho = math.sqrt(dx * dx + dy * dy)
@@ -180,19 +192,20 @@ def contact_kinematics(contact, pulleys, E, Ed, theta, om):
         my = dy / rho
         tx = -my
         ty = mx
-        cPx = cs[k, 0] - Pj[k, 0]
-        cPy = cs[k, 1] - Pj[k, 1]
+        # centre relative to the body's reference point O, and its velocity V + omega z x (c - O)
+        cPx = cs[k, 0] - Ob[k, 0]
+        cPy = cs[k, 1] - Ob[k, 1]
         cdx = w * (-cPy)
         cdy = w * cPx
-        # Tangential reference point C2 - P (issue 13): the pulley's material point at the belt
+        # Tangential reference point C2 - O (issue 13): the wheel's material point at the belt
         # point, c + rho m ("coincident"), or the surface point c + R m ("surface").
         radT = rho if coincident else R
         C2x = cPx + radT * mx
         C2y = cPy + radT * my
-        v2x = w * (-C2y)
-        v2y = w * C2x
-        ddx = v[p, 0] - cdx
-        ddy = v[p, 1] - cdy
+        v2x = Vb[k, 0] + w * (-C2y)
+        v2y = Vb[k, 1] + w * C2x
+        ddx = v[p, 0] - (Vb[k, 0] + cdx)
+        ddy = v[p, 1] - (Vb[k, 1] + cdy)
         gnd = mx * ddx + my * ddy
         tdd = tx * ddx + ty * ddy
         relx = v[p, 0] - v2x
@@ -203,26 +216,35 @@ def contact_kinematics(contact, pulleys, E, Ed, theta, om):
         mdy = ty * f
         tdx = -mx * f
         tdy = -my * f
-        wN[i] = w * w * (mx * cPx + my * cPy) + tdd * tdd / rho
-        ux = v[p, 0] if coincident else cdx + R * mdx  # d(C2 - P)/dt
-        uy = v[p, 1] if coincident else cdy + R * mdy
-        wT[i] = (tdx * relx + tdy * rely) - w * (ux * ty - uy * tx)
-        armN[i] = -(cPx * my - cPy * mx)
-        armT[i] = -(C2x * ty - C2y * tx)
+        aOx = bias[k, 0]
+        aOy = bias[k, 1]
+        ab = bias[k, 2]
+        crossN = cPx * my - cPy * mx  # (c - O) x m = m . (z x (c - O))
+        crossT = C2x * ty - C2y * tx  # (C2 - O) x t
+        # m . (r_ddot - c_ddot) without the accelerations of the coordinates: omega^2 m.(c - O)
+        # minus the bias accelerations of the centre, plus m_dot . (r_dot - c_dot)
+        wN[i] = (w * w * (mx * cPx + my * cPy) - ((mx * aOx + my * aOy) + ab * crossN)) + tdd * tdd / rho
+        ux = v[p, 0] - Vb[k, 0] if coincident else cdx + R * mdx  # d(C2 - O)/dt
+        uy = v[p, 1] - Vb[k, 1] if coincident else cdy + R * mdy
+        wT[i] = ((tdx * relx + tdy * rely) - w * (ux * ty - uy * tx)) - ((tx * aOx + ty * aOy) + ab * crossT)
+        # body-Jacobian rows: G = -d . J(x), J(x) = JV + (z x (x - O)) Jw
+        for e in range(nd):
+            GN[i, e] = -((mx * Jb[k, 0, e] + my * Jb[k, 1, e]) + crossN * Jb[k, 2, e])
+            GT[i, e] = -((tx * Jb[k, 0, e] + ty * Jb[k, 1, e]) + crossT * Jb[k, 2, e])
         gN_dot[i] = gnd
         gT_dot[i] = gtd
         m[i, 0] = mx
         m[i, 1] = my
         t[i, 0] = tx
         t[i, 1] = ty
-    return Kinematics(idx, kk, gN, gN_dot, gT_dot, m, t, armN, armT, wN, wT, g_all, k_all, active)
+    return Kinematics(idx, kk, kb, gN, gN_dot, gT_dot, m, t, GN, GT, wN, wT, g_all, k_all, active)
 
 
 @njit(inline="always", **_JIT)
-def contact_apply(sol, sets_, kin, contact, belt, n_dof, npul, data):
+def contact_apply(sol, sets_, kin, contact, belt, bodies, n_dof, nb, data):
     """Contact forces from the LCP solution (Eq. 40 and the sliding law), their generalised
-    nodal force and the belt torque on each pulley; stores the basis in ``data`` for the next
-    warm start.
+    nodal force and the generalised force ``G^T lambda`` on the body coordinates (``nb`` of them);
+    stores the basis in ``data`` for the next warm start.
 
     ``sol``: the :class:`~beltdrive.engine.lcp.solve.LCPSolution` (scaled), ``sets_`` the
     :class:`~beltdrive.engine.lcp.assemble.ContactSets`.  Returns :class:`ContactForces`; its
@@ -245,12 +267,14 @@ def contact_apply(sol, sets_, kin, contact, belt, n_dof, npul, data):
     mu = sets_.mu
     mu0 = sets_.mu0
     idx = kin.idx
-    kk = kin.pulley
+    kb = kin.body
     m = kin.m
     t = kin.t
-    armN = kin.armN
-    armT = kin.armT
+    GN = kin.GN
+    GT = kin.GT
     n = idx.shape[0]
+    dof0 = bodies.dof0
+    ndof = bodies.ndof
     elem = contact.elem
     S4 = contact.S4
     conn = belt.conn
@@ -305,7 +329,7 @@ def contact_apply(sol, sets_, kin, contact, belt, n_dof, npul, data):
                 i = iH[r]
                 lamT[i] = xu[r] - mu0[i] * lamS[i]
     gen = np.zeros(n_dof)
-    torque = np.zeros(npul)
+    Q = np.zeros(nb)
     for i in range(n):
         p = idx[i]
         j = elem[p]
@@ -316,5 +340,8 @@ def contact_apply(sol, sets_, kin, contact, belt, n_dof, npul, data):
             base = 4 * conn[j, a // 2] + 2 * (a % 2)
             gen[base] += s * Fx
             gen[base + 1] += s * Fy
-        torque[kk[i]] += armN[i] * lamN[i] + armT[i] * lamT[i]
-    return ContactForces(gen, torque, lamN, lamT, sets, resid)
+        b = kb[i]
+        o = dof0[b]
+        for e in range(ndof[b]):
+            Q[o + e] += GN[i, e] * lamN[i] + GT[i, e] * lamT[i]
+    return ContactForces(gen, Q, lamN, lamT, sets, resid)

@@ -9,8 +9,9 @@ Nothing else is mutable.  A sample, a finite-difference Jacobian or any other pr
 ``data.copy()`` and leaves the run as it was.
 
 The state vector is laid out once, by :class:`Layout`: ``[p, p', theta, omega]`` with ``p`` the
-nodal belt coordinates (4 per node: x, y, dx/dX, dy/dX), then the angle and angular velocity of
-every pulley.
+nodal belt coordinates (4 per node: x, y, dx/dX, dy/dX), then the coordinates of the bodies and
+their velocities (each body's block as it declares it in :class:`BodyModel`; a pulley: its angle
+and angular velocity).
 """
 
 from __future__ import annotations
@@ -22,19 +23,19 @@ from numba import njit
 
 from .constants import JIT, LCP_CACHE_SLOTS, N_COUNTERS
 
-__all__ = ["Layout", "BeltModel", "PulleyModel", "ContactModel", "ProfileTable", "Model", "Data", "new_data",
-           "belt_positions", "belt_rates", "pulley_angles", "pulley_rates"]
+__all__ = ["Layout", "BeltModel", "PulleyModel", "BodyModel", "ContactModel", "ProfileTable", "Model", "Data", "new_data",
+           "belt_positions", "belt_rates", "body_coordinates", "body_rates"]
 
 
 class Layout(NamedTuple):
     """The state layout: offsets of the named blocks of y."""
 
     nq: int  # belt coordinates
-    npul: int  # pulleys (one rotational degree of freedom each)
+    nb: int  # body coordinates (the degrees of freedom the bodies declare; a pulley: one)
 
     @property
     def n_state(self) -> int:
-        return 2 * self.nq + 2 * self.npul
+        return 2 * self.nq + 2 * self.nb
 
     @property
     def q(self) -> slice:
@@ -46,11 +47,11 @@ class Layout(NamedTuple):
 
     @property
     def theta(self) -> slice:
-        return slice(2 * self.nq, 2 * self.nq + self.npul)
+        return slice(2 * self.nq, 2 * self.nq + self.nb)
 
     @property
     def omega(self) -> slice:
-        return slice(2 * self.nq + self.npul, self.n_state)
+        return slice(2 * self.nq + self.nb, self.n_state)
 
     def blocks(self) -> list[slice]:
         return [self.q, self.qd, self.theta, self.omega]
@@ -67,13 +68,13 @@ def belt_rates(layout, y):
 
 
 @njit(inline="always", **JIT)
-def pulley_angles(layout, y):
-    return y[2 * layout.nq:2 * layout.nq + layout.npul]
+def body_coordinates(layout, y):
+    return y[2 * layout.nq:2 * layout.nq + layout.nb]
 
 
 @njit(inline="always", **JIT)
-def pulley_rates(layout, y):
-    return y[2 * layout.nq + layout.npul:]
+def body_rates(layout, y):
+    return y[2 * layout.nq + layout.nb:]
 
 
 class BeltModel(NamedTuple):
@@ -111,6 +112,21 @@ class PulleyModel(NamedTuple):
     mu: np.ndarray
     mu0: np.ndarray
     g: np.ndarray
+
+
+class BodyModel(NamedTuple):
+    """What each rigid body declares (:mod:`beltdrive.engine.bodies`): its type ``kind``
+    (BODY_*), its block of the body coordinates (``dof0`` the first, ``ndof`` their number), which
+    of them are ``free`` (nbody, nd) (integrated under forces; else prescribed), and the wheel
+    (pulley index of :class:`PulleyModel`) it carries; ``wheel_body`` (np,) the body carrying each
+    wheel.  nd = ``free.shape[1]`` is the largest block."""
+
+    kind: np.ndarray
+    dof0: np.ndarray
+    ndof: np.ndarray
+    free: np.ndarray
+    wheel: np.ndarray
+    wheel_body: np.ndarray
 
 
 class ContactModel(NamedTuple):
@@ -166,6 +182,7 @@ class Model(NamedTuple):
     layout: Layout
     belt: BeltModel
     pulleys: PulleyModel
+    bodies: BodyModel
     contact: ContactModel
     profiles: ProfileTable
 

@@ -1,8 +1,17 @@
 """What a sample records, and the contact part of summary.json.
 
-A sample evaluates the right-hand side at (t, y) on a probe of the run's data (its own copy of
-the warm-start memory and counters: it leaves the run as it was) and turns the evaluation into the recorded quantities (README, *What is
-written where*).
+A sample is the evaluation of the right-hand side's stages at the saved state (t, y), turned into
+the recorded quantities (README, *What is written where*).  Why one evaluation per sample: the
+recorded contact forces, sets and torques are those of the state at the save time, and among
+RK4's stages only the first stage of the next step is evaluated there; it is this same
+evaluation (the same state and the same warm-start memory give the same bits; a test holds
+them equal), taken on a probe of the run's data (its own copy of the warm-start memory and of
+the counters; the caches are shared, they memoise constants and never change a result), so the
+run is left as it was.  Handing that stage's results out of the compiled step loop instead would
+cost every step a copy of the evaluation's ~30 arrays or a fifth inlined copy of the right-hand
+side (minutes of compilation) to save one evaluation in 200 steps (0.1 %).  *When* a sample is
+taken is the output specification :class:`~beltdrive.engine.integrate.SaveAt`; *what* it records,
+:data:`RECORD_VARIABLES` and :data:`CONTACT_VARIABLES`.
 """
 
 from __future__ import annotations
@@ -10,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import joint_torques, pulley_centres
+from .bodies import joint_torques, wheel_angles, wheel_torques
 from .constants import KIND_SPEED, STATUS_OK
 from .rhs import evaluate
 from .system import System
@@ -56,17 +65,18 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
     """The recorded quantities at (t, y); ``bp_xi`` the fractions of each element where the axial
     force is recorded."""
     y = np.ascontiguousarray(y, dtype=float)
-    ev = evaluate(system.model, system.data.probe(), float(t), y)
-    p, pd, theta, _ = system.split(y)
-    conn = system.model.belt.conn
+    model = system.model
+    ev = evaluate(model, system.data.probe(), float(t), y)
+    p, pd, qb, _ = system.split(y)
+    conn = model.belt.conn
     E = gather_elements(p, conn)
     Ed = gather_elements(pd, conn)
-    pul = system.model.pulleys
+    bs = ev.bodies
     rec = {
-        "theta_rad": theta.copy(),
-        "omega_rad_s": ev.omega.copy(),
-        "drive_torque_Nm": joint_torques(pul, theta, ev.alpha_p, ev.torque_ext, ev.belt_torque),
-        "belt_torque_Nm": ev.belt_torque.copy(),
+        "theta_rad": wheel_angles(model, qb),
+        "omega_rad_s": bs.w.copy(),
+        "drive_torque_Nm": joint_torques(model, qb, bs.alpha_p, bs.Q_ext, ev.Q_belt),
+        "belt_torque_Nm": wheel_torques(model, ev.Q_belt),
         "axial_force_N": system.element.axial_force(E, Ed, bp_xi).ravel(),
         "kinetic_energy_J": system.mesh.kinetic_energy(pd),
         "strain_energy_J": system.mesh.strain_energy(p),
@@ -74,11 +84,13 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
     if record_nodes:
         rec["nodes"] = system.mesh.nodes(p)
     if system.has_contact:
-        rec.update(_contact_record(system, E, Ed, theta, ev))
+        rec.update(_contact_record(system, E, Ed, ev, ev.bodies.c, system.centres0))
     return rec
 
 
-def _contact_record(system: System, E, Ed, theta, ev) -> dict:
+def _contact_record(system: System, E, Ed, ev, c_now, c_0) -> dict:
+    """The contact quantities of the evaluation ``ev``; ``c_now``, ``c_0`` the wheel centres now
+    and in the initial state (np, 2) [m]."""
     kin = ev.kin
     f = ev.forces
     pts = system.points
@@ -131,7 +143,7 @@ def _contact_record(system: System, E, Ed, theta, ev) -> dict:
         "f_T_N_m": fT,
         "gT_dot_m_s": gT,
         "gN_m": kin.g_all.copy(),
-        "span_tension_N": span_tensions(system, E, Ed, theta),
+        "span_tension_N": span_tensions(system, E, Ed, c_now, c_0),
     }
 
 
@@ -152,14 +164,12 @@ def _wrap_angle(system: System, kin) -> np.ndarray:
     return np.where(ang > 0.5 * (w + 2 * np.pi), ang - 2 * np.pi, ang)
 
 
-def span_tensions(system: System, E, Ed, theta) -> np.ndarray:
+def span_tensions(system: System, E, Ed, c_now, c_0) -> np.ndarray:
     """Axial force at the belt point nearest the middle of each free span [N]: the midpoint of
-    the span's initial tangent line, shifted with the centres (eccentric pulleys move it)."""
+    the span's initial tangent line, shifted with the wheel centres (``c_now`` against the initial
+    ``c_0``, (np, 2); eccentric pulleys move it)."""
     pts = system.points
-    pul = system.model.pulleys
     route = system.route
-    c_now = pulley_centres(np.ascontiguousarray(theta, dtype=float), pul.P, pul.ecc)
-    c_0 = pulley_centres(system.theta0, pul.P, pul.ecc)
     r = np.einsum("pa,pak->pk", pts.S4, E[pts.elem].reshape(-1, 4, 2))
     out = np.zeros(len(system.path.spans))
     for s_i, span in enumerate(system.path.spans):

@@ -75,6 +75,13 @@ class System:
     def has_contact(self) -> bool:
         return bool(self.model.contact.enabled)
 
+    @property
+    def centres0(self) -> np.ndarray:
+        """The wheel centres in the initial state (np, 2) [m]."""
+        from .bodies import wheel_centres
+
+        return wheel_centres(self.model, np.ascontiguousarray(self.split(self.y0)[2]))
+
     def split(self, y: np.ndarray):
         """``(p, p', theta, omega)`` views of y."""
         return tuple(y[s] for s in self.layout.blocks())

@@ -425,7 +425,12 @@ class ContactModel:
 
         ev = NS(status=0, kin=NS(idx=st.idx, pulley=st.pulley, gT_dot=st.gT_dot, m=st.m, active=active, g_all=g_all),
                 forces=NS(sets=sets, lamN=lamN, lamT=lamT))
-        return _contact_record(self._output_view(), E, Ed, theta, ev)
+        from ..engine.bodies import pulley_centres
+
+        view = self._output_view()
+        P, ecc = view.model.pulleys.P, view.model.pulleys.ecc
+        c_now = pulley_centres(np.ascontiguousarray(theta, dtype=float), P, ecc)
+        return _contact_record(view, E, Ed, ev, c_now, pulley_centres(view.theta0, P, ecc))
 
     def _output_view(self):
         from types import SimpleNamespace as NS

@@ -1,9 +1,12 @@
 """Contact sets and the LCP of Eqs. (36)-(39), assembled from the constant point compliance.
 
-Every entry of the LCP's mechanical block is ``c_pq (d_r . f_q) + [same free pulley]
-arm_r arm_q / J``: the compliance ``c_pq`` of the two material points times the dot product of
-the row direction and the force direction, plus the pulley's inverse inertia where both points
-lie on the same free pulley (the Delassus matrix ``W^T M^-1 W``, its friction columns combined).
+Every entry of the LCP's mechanical block is ``c_pq (d_r . f_q) + [same body] G_r M_b^-1 F_q^T``:
+the compliance ``c_pq`` of the two material points times the dot product of the row direction and
+the force direction, plus, where both points lie on the same body b, its body-Jacobian rows
+(:class:`~beltdrive.engine.contact.Kinematics` ``GN``, ``GT``) through the body's inverse-inertia
+block (:func:`~beltdrive.engine.bodies.minv_times`; zero for prescribed coordinates): the
+Delassus matrix ``W^T M^-1 W``, its friction columns combined.  Nothing here knows which kind of
+body a point lies on.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..bodies import minv_times
 from ..constants import ABS_MASK, JIT
 
 __all__ = ["ContactSets", "ScaledLCP", "lcp_assemble", "full_scaled", "scaled_matvec"]
@@ -117,11 +121,12 @@ def scaled_matvec(Am, x, bs, dsc, ks):
 
 
 @njit(inline="always", **_JIT)
-def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
+def lcp_assemble(kin, hE, h_b, contact, pulleys, bodies, bstate, data):
     """Contact sets (Eq. 28), penalty forces (Eq. 29) and the LCP of Eqs. (36)-(39), scaled.
 
     ``kin``: the :class:`~beltdrive.engine.contact.Kinematics` of the closed active points;
-    ``hE`` (n, 8): the free accelerations gathered per element, ``h_pul`` the pulleys'.  The
+    ``hE`` (n, 8): the free accelerations gathered per element, ``h_b`` the body coordinates';
+    ``bodies``, ``bstate``: the bodies' declaration and state (inverse inertia).  The
     compliance gathered for the current rows is cached in ``data`` (``gkey``, ``gbuf``), valid
     while the rows do not change; the guessed basis comes from the warm-start memory of ``data``.
 
@@ -140,13 +145,14 @@ def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
     """
     idx = kin.idx
     kk = kin.pulley
+    kb = kin.body
     gN = kin.gN
     gN_dot = kin.gN_dot
     gT_dot = kin.gT_dot
     m = kin.m
     t = kin.t
-    armN = kin.armN
-    armT = kin.armT
+    GN = kin.GN
+    GT = kin.GT
     wN = kin.wN
     wT = kin.wT
     elem = contact.elem
@@ -157,8 +163,11 @@ def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
     tol_N = contact.tol_N
     tol_T = contact.tol_T
     inv_tau = contact.inv_tau
-    free = pulleys.free
-    J_P = pulleys.J_P
+    free = bodies.free
+    dof0 = bodies.dof0
+    ndof = bodies.ndof
+    nbody = free.shape[0]
+    nd = free.shape[1]
     mu_p = pulleys.mu
     mu0_p = pulleys.mu0
     memN = data.memN
@@ -226,55 +235,58 @@ def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
     nr = nN + nH
     # Rows (normal rows of iN, tangential rows of iH) and columns (lambda_N of iN along the force
     # direction m + coef t, lambda_H01 of iH along t) of the mechanical block: every entry is
-    # c_pq (d_r . f_q) + [same free pulley] arm_r arm_q / J (the Delassus matrix, its friction
-    # columns combined), with the directions and arms gathered first so that the loop over the
+    # c_pq (d_r . f_q) + [same body] (M^-1 G_r) . F_q (the Delassus matrix, its friction columns
+    # combined), with the directions and body terms gathered first so that the loop over the
     # entries has no branches.
+    movable = np.zeros(nbody, dtype=np.bool_)  # bodies with a free coordinate
+    for bb in range(nbody):
+        for d in range(nd):
+            if free[bb, d]:
+                movable[bb] = True
     rp = np.empty(nr, dtype=np.int64)  # material point of the row / column
-    rk = np.empty(nr, dtype=np.int64)  # pulley (-1: speed-driven, no pulley term)
+    rk = np.empty(nr, dtype=np.int64)  # body (-1: prescribed, no body term)
     dx = np.empty(nr)
     dy = np.empty(nr)
-    ga = np.empty(nr)  # row arm / J
+    ga = np.zeros((nr, nd))  # M^-1 G of the row
     fx = np.empty(nr)
     fy = np.empty(nr)
-    fa = np.empty(nr)  # column arm
+    fa = np.zeros((nr, nd))  # G of the column (force direction)
     for r in range(nr):
         if r < nN:
             i = iN[r]
             dx[r] = m[i, 0]
             dy[r] = m[i, 1]
-            arm_r = armN[i]
+            G_r = GN[i]
             cf = coefp[i]
             fx[r] = m[i, 0] + cf * t[i, 0]
             fy[r] = m[i, 1] + cf * t[i, 1]
-            fa[r] = armN[i] + cf * armT[i]
+            for d in range(nd):
+                fa[r, d] = GN[i, d] + cf * GT[i, d]
         else:
             i = iH[r - nN]
             dx[r] = t[i, 0]
             dy[r] = t[i, 1]
-            arm_r = armT[i]
+            G_r = GT[i]
             fx[r] = t[i, 0]
             fy[r] = t[i, 1]
-            fa[r] = armT[i]
+            for d in range(nd):
+                fa[r, d] = GT[i, d]
         rp[r] = idx[i]
-        k = kk[i]
-        if free[k]:
-            rk[r] = k
-            ga[r] = arm_r / J_P[k]  # branch: free-pulley-delassus
+        bb = kb[i]
+        if movable[bb]:
+            rk[r] = bb
+            minv_times(bodies, bstate, bb, G_r, ga[r])  # branch: free-body-delassus
         else:
             rk[r] = -1
-            ga[r] = 0.0
     # Only the mechanical block of the scaled matrix is stored (Am, nr x nr): the friction-cone
     # rows and columns hold constants (see :func:`full_scaled`, :func:`scaled_matvec`).
     Am = np.empty((nr, nr))
     dsc = np.ones(size)
     for r in range(nr):
-        v = cc[rp[r], rp[r]] * (dx[r] * fx[r] + dy[r] * fy[r]) + ga[r] * fa[r]
+        v = cc[rp[r], rp[r]] * (dx[r] * fx[r] + dy[r] * fy[r]) + ga[r, 0] * fa[r, 0]
+        for d in range(1, nd):
+            v += ga[r, d] * fa[r, d]
         dsc[r] = 1.0 / math.sqrt(max(v, 1e-300))
-    npul = J_P.shape[0]
-    fak = np.zeros((npul, nr))  # column arms of the points on each free pulley
-    for q in range(nr):
-        if rk[q] >= 0:
-            fak[rk[q], q] = fa[q]
     mx = 0.0
     hit = gkey[0] == nr
     if hit:
@@ -297,10 +309,11 @@ def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
     for q in range(nr):
         fxs[q] = fx[q] * dsc[q]
         fys[q] = fy[q] * dsc[q]
-    faks = np.empty((npul, nr))
-    for k in range(npul):
-        for q in range(nr):
-            faks[k, q] = fak[k, q] * dsc[q]
+    faks = np.zeros((nbody, nd, nr))  # column body terms of the points on each body, pre-scaled
+    for q in range(nr):
+        if rk[q] >= 0:
+            for d in range(nd):
+                faks[rk[q], d, q] = fa[q, d] * dsc[q]
     for r in range(nr):
         cq = Cg[r]
         sr = dsc[r]
@@ -308,30 +321,38 @@ def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
         dyr = dy[r] * sr
         Asr = Am[r]
         if rk[r] >= 0:
-            gar = ga[r] * sr
-            fk = faks[rk[r]]
+            gar = ga[r, 0] * sr
+            fk = faks[rk[r], 0]
             for q in range(nr):
                 Asr[q] = cq[q] * (dxr * fxs[q] + dyr * fys[q]) + gar * fk[q]
+            for d in range(1, nd):
+                gar = ga[r, d] * sr
+                fk = faks[rk[r], d]
+                for q in range(nr):
+                    Asr[q] += gar * fk[q]
         else:
             for q in range(nr):
                 Asr[q] = cq[q] * (dxr * fxs[q] + dyr * fys[q])
     mx = max(mx, _maxabs_block(Am))
     # Known impact forces: rows times the compliance towards them, along m + coefS t.
     bimp = np.zeros(nr)
+    sa = np.empty(nd)
     for q in range(nS):
         jq = iS[q]
         cf = coefp[jq]
         sx = m[jq, 0] + cf * t[jq, 0]
         sy = m[jq, 1] + cf * t[jq, 1]
-        sa = armN[jq] + cf * armT[jq]
+        for d in range(nd):
+            sa[d] = GN[jq, d] + cf * GT[jq, d]
         pq = idx[jq]
-        kq = kk[jq]
+        kq = kb[jq]
         lq = lamS[jq]
         ccq = cc[pq]  # c is exactly symmetric: the row of pq instead of its column (cache lines)
         for r in range(nr):
             v = ccq[rp[r]] * (dx[r] * sx + dy[r] * sy)
             if rk[r] >= 0 and rk[r] == kq:
-                v += ga[r] * sa
+                for d in range(nd):
+                    v += ga[r, d] * sa[d]
             bimp[r] += v * lq
     bimpN = np.zeros(n)
     bimpH = np.zeros(n)
@@ -361,12 +382,19 @@ def lcp_assemble(kin, hE, h_pul, contact, pulleys, data):
             s_ = S4[p, q]
             ax += s_ * hE[j, 2 * q]
             ay += s_ * hE[j, 2 * q + 1]
-        hp = h_pul[kk[i]]
+        o = dof0[kb[i]]
+        nbd = ndof[kb[i]]
         if posN[i] >= 0:
-            aN = (ax * m[i, 0] + ay * m[i, 1]) + armN[i] * hp + wN[i]
+            gh = GN[i, 0] * h_b[o]  # G h: the body's free accelerations along the row
+            for d in range(1, nbd):
+                gh += GN[i, d] * h_b[o + d]
+            aN = (ax * m[i, 0] + ay * m[i, 1]) + gh + wN[i]
             b[posN[i]] = (aN + inv_tau * gN_dot[i]) + bimpN[i]
         if posH[i] >= 0:
-            aT = (ax * t[i, 0] + ay * t[i, 1]) + armT[i] * hp + wT[i]
+            gh = GT[i, 0] * h_b[o]
+            for d in range(1, nbd):
+                gh += GT[i, d] * h_b[o + d]
+            aT = (ax * t[i, 0] + ay * t[i, 1]) + gh + wT[i]
             b[nN + posH[i]] = (aT + inv_tau * gT_dot[i]) + bimpH[i]
             b[nN + nH + posH[i]] = 0.0 if posN[i] >= 0 else 2.0 * mu0[i] * lamS[i]
     bs = np.empty(size)

@@ -14,6 +14,7 @@ from numba import njit
 from ..constants import (C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_FAILURES, C_LCP_RETRIES, C_LEMKE_CALLS, JIT,
                          LEMKE_ITERATIONS_PER_ROW, LEMKE_PIVOT_TOL, LEMKE_SOLVED, LEMKE_TRIVIAL, MAX_PIVOT_ROUNDS,
                          MAX_SEARCH)
+from ..bodies import inverse_inertia
 from .assemble import full_scaled
 from .lemke import lemke
 from .structured import BasisGeometry
@@ -42,9 +43,11 @@ def _is_solved(status):
 
 
 @njit(inline="always", **JIT)
-def solve_lcp(prob, sets_, kin, contact, pulleys, data):
+def solve_lcp(prob, sets_, kin, contact, bodies, bstate, data):
     """Solve the LCP ``prob`` (:class:`~beltdrive.engine.lcp.assemble.ScaledLCP`) of the sets
-    ``sets_``; counts the Lemke calls, retries and failures in ``data.counters``."""
+    ``sets_``; counts the Lemke calls, retries and failures in ``data.counters``.  ``bodies``,
+    ``bstate``: the bodies' declaration and state (their inverse-inertia blocks enter the
+    structured basis solve)."""
     nN = sets_.iN.shape[0]
     nH = sets_.iH.shape[0]
     e = np.empty(0)
@@ -60,9 +63,13 @@ def solve_lcp(prob, sets_, kin, contact, pulleys, data):
     yex = e
     basis = np.empty(0, dtype=np.bool_)
     if contact.warm:
-        geo = BasisGeometry(Am, dsc, prob.b, sets_.iN, sets_.iH, kin.idx, kin.pulley, kin.m, kin.t, kin.armN,
-                            kin.armT, sets_.mu, sets_.mu0, sets_.stick, sets_.sgn, contact.cc, pulleys.free,
-                            pulleys.J_P, data.ckey, data.cbuf)
+        free = bodies.free
+        Phi = np.zeros((free.shape[0], free.shape[1], free.shape[1]))
+        for b in range(free.shape[0]):
+            inverse_inertia(bodies, bstate, b, Phi[b])
+        geo = BasisGeometry(Am, dsc, prob.b, sets_.iN, sets_.iH, kin.idx, kin.body, kin.m, kin.t, kin.GN,
+                            kin.GT, sets_.mu, sets_.mu0, sets_.stick, sets_.sgn, contact.cc, free, Phi, data.ckey,
+                            data.cbuf)
         method, x, yl, basis, _nfact, yex = lcp_warm(Am, bs, prob.guess, prob.maxabs_As, prob.ks, contact.check_tol,
                                                      MAX_PIVOT_ROUNDS, MAX_SEARCH, dsc, geo, contact.structured)
     if method < 0:

@@ -2,9 +2,12 @@
 
 The compliance between two material points is ``c_ij I_2`` (the element mass matrix does not
 couple x and y), so the points whose normal and tangential directions are both constrained form
-the block ``c_FF (x) I_2`` plus rank-one pulley terms: one scalar inverse of half the size
-(cached for the last ``LCP_CACHE_SLOTS`` sets of such points) and the Woodbury formula; the
-other points a small Schur complement.  The same system as the dense solve, solved to round-off.
+the block ``c_FF (x) I_2`` plus a low-rank term per body (rank: the body's free coordinates,
+``U_b Phi_b U_b^T`` with Phi_b the body's inverse-inertia block and U_b the generalised-force maps
+of its points): one scalar inverse of half the size (cached for the last ``LCP_CACHE_SLOTS`` sets
+of such points) and the Woodbury formula in its general (block) form; the other points a small
+Schur complement.  The same system as the dense solve, solved to round-off.  Nothing here knows
+which kind of body a point lies on.
 """
 
 from __future__ import annotations
@@ -24,8 +27,10 @@ _JIT = JIT
 
 class BasisGeometry(NamedTuple):
     """What :func:`structured_basis_solve` needs besides the basis: the LCP (``Am``, ``dsc``,
-    ``b``), the sets, the kinematics of the points, the compliance and the pulleys' inertia, and
-    the cache of c_FF^-1 (``ckey``, ``cbuf`` of :class:`~beltdrive.engine.model.Data`)."""
+    ``b``), the sets, the kinematics of the points (``kb`` the body of each point, ``GN``, ``GT``
+    its body-Jacobian rows), the compliance, the bodies' free coordinates ``free`` (nbody, nd) and
+    inverse-inertia blocks ``Phi`` (nbody, nd, nd), and the cache of c_FF^-1 (``ckey``, ``cbuf``
+    of :class:`~beltdrive.engine.model.Data`)."""
 
     Am: np.ndarray
     dsc: np.ndarray
@@ -33,18 +38,18 @@ class BasisGeometry(NamedTuple):
     iN: np.ndarray
     iH: np.ndarray
     idx: np.ndarray
-    kk: np.ndarray
+    kb: np.ndarray
     m: np.ndarray
     t: np.ndarray
-    armN: np.ndarray
-    armT: np.ndarray
+    GN: np.ndarray
+    GT: np.ndarray
     mu: np.ndarray
     mu0: np.ndarray
     stick: np.ndarray
     sgn: np.ndarray
     cc: np.ndarray
     free: np.ndarray
-    J_P: np.ndarray
+    Phi: np.ndarray
     ckey: np.ndarray
     cbuf: np.ndarray
 
@@ -147,6 +152,16 @@ def _small_solve(A, b):
         return False, b
 
 
+@njit(inline="always", **_JIT)
+def _phi_rho(Phi, b, e, rhox, rhoy, j, fxq, fyq):
+    """Row e of body b's inverse-inertia block times the generalised force of point j's unit force
+    along (fxq, fyq): ``sum_f Phi_b[e, f] (rho_j[:, f] . f_q)``."""
+    s = Phi[b, e, 0] * (rhox[j, 0] * fxq + rhoy[j, 0] * fyq)
+    for f in range(1, Phi.shape[2]):
+        s += Phi[b, e, f] * (rhox[j, f] * fxq + rhoy[j, f] * fyq)
+    return s
+
+
 @njit(**_JIT)
 def structured_basis_solve(basis, geo):
     """x of the basis system ``A_FF x_F = -b_F`` (unscaled LCP), solved through the mechanics
@@ -159,11 +174,14 @@ def structured_basis_solve(basis, geo):
     remains: "full" points (lambda_N and lambda_H01 basic: both directions constrained, an
     unknown Cartesian force F_i and the Cartesian equation (G F)_i = target) and "single" points
     (one unknown along a known force direction, one equation).  The full points' block is
-    ``c_FF (x) I_2`` plus rank-one pulley terms: one scalar Cholesky factorisation of c_FF (half the
-    size, no x-y coupling) and the Woodbury formula; the single points then form a small Schur
-    complement.  Same system, same solution as the dense solve up to round-off.
+    ``c_FF (x) I_2`` plus a low-rank term per body (``G_ij = c_ij I_2 + rho_i Phi_b rho_j^T`` for
+    points i, j on body b, rho_i = [m t] [G_N; G_T] the map from point i's Cartesian force to the
+    body's generalised force): one scalar Cholesky factorisation of c_FF (half the size, no x-y
+    coupling) and the Woodbury formula over the free coordinates of the bodies that carry full
+    points; the single points then form a small Schur complement.  Same system, same solution as
+    the dense solve up to round-off.
 
-    ``geo = (Am, dsc, b, iN, iH, idx, kk, m, t, armN, armT, mu, mu0, stick, sgn, cc, free, J_P, ckey, cbuf)``
+    ``geo``: :class:`BasisGeometry`
     (Am the mechanical block of the scaled matrix: the entries of the unscaled A used here are
     ``Am_rq / (dsc_r dsc_q)``);
     ``ckey``, ``cbuf``: a cache of ``c_FF^-1`` for the last few sets of full points (slot s:
@@ -172,7 +190,7 @@ def structured_basis_solve(basis, geo):
     cached inverse is the one that would be computed: results do not depend on the cache.
     Returns ``(ok, x)``; ok false (c_FF or the Schur complement singular) means: use the dense solve.
     """
-    Am, dsc, b, iN, iH, idx, kk, m, t, armN, armT, mu, mu0, stick, sgn, cc, free, J_P, ckey, cbuf = geo
+    Am, dsc, b, iN, iH, idx, kb, m, t, GN, GT, mu, mu0, stick, sgn, cc, free, Phi, ckey, cbuf = geo
     nN = iN.shape[0]
     nH = iH.shape[0]
     n = idx.shape[0]
@@ -238,16 +256,20 @@ def structured_basis_solve(basis, geo):
         elif typ[i] == 2 or typ[i] == 3:
             Sl[b_] = i
             b_ += 1
-    npul = J_P.shape[0]
-    phi = np.zeros(npul)
-    for k in range(npul):
-        if free[k]:
-            phi[k] = 1.0 / J_P[k]  # branch: free-pulley-woodbury
-    rhox = np.empty(n)
-    rhoy = np.empty(n)
+    nbody = free.shape[0]
+    nd = free.shape[1]
+    movable = np.zeros(nbody, dtype=np.bool_)  # bodies with a free coordinate
+    for bb in range(nbody):
+        for e in range(nd):
+            if free[bb, e]:
+                movable[bb] = True
+    # rho_i (2 x nd): the generalised force on point i's body of a unit Cartesian force at i
+    rhox = np.empty((n, nd))
+    rhoy = np.empty((n, nd))
     for i in range(n):
-        rhox[i] = armN[i] * m[i, 0] + armT[i] * t[i, 0]
-        rhoy[i] = armN[i] * m[i, 1] + armT[i] * t[i, 1]
+        for e in range(nd):
+            rhox[i, e] = GN[i, e] * m[i, 0] + GT[i, e] * t[i, 0]
+            rhoy[i, e] = GN[i, e] * m[i, 1] + GT[i, e] * t[i, 1]
     # Single points: row direction e, force direction f, right-hand side r.
     ex = np.empty(nS)
     ey = np.empty(nS)
@@ -320,15 +342,20 @@ def structured_basis_solve(basis, geo):
                 ckey[o + 1 + r] = idx[Fl[r]]
             ob = slot * (P1 - 1) * (P1 - 1)
             cbuf[ob:ob + nF * nF] = Ci.ravel()
-        # Pulleys carrying full points (Woodbury terms below).
-        ks = np.empty(npul, dtype=np.int64)
+        # Free coordinates of the bodies carrying full points (the Woodbury columns below): body
+        # ksb[c], its coordinate kse[c].
+        ksb = np.empty(nbody * nd, dtype=np.int64)
+        kse = np.empty(nbody * nd, dtype=np.int64)
         r_ = 0
-        for k in range(npul):
-            if phi[k] != 0.0:
+        for bb in range(nbody):
+            if movable[bb]:
                 for r in range(nF):
-                    if kk[Fl[r]] == k:
-                        ks[r_] = k
-                        r_ += 1
+                    if kb[Fl[r]] == bb:
+                        for e in range(nd):
+                            if free[bb, e]:
+                                ksb[r_] = bb  # branch: free-body-woodbury
+                                kse[r_] = e
+                                r_ += 1
                         break
         # One product with c_FF^-1 for all columns: [c_FS, a_x, a_y, U_x, U_y].
         ncol = nS + 2 + 2 * r_
@@ -340,12 +367,13 @@ def structured_basis_solve(basis, geo):
             R[r, nS] = ax[r]
             R[r, nS + 1] = ay[r]
         for c2 in range(r_):
-            k = ks[c2]
+            bb = ksb[c2]
+            e = kse[c2]
             for r in range(nF):
                 i = Fl[r]
-                if kk[i] == k:
-                    R[r, nS + 2 + c2] = rhox[i]
-                    R[r, nS + 2 + r_ + c2] = rhoy[i]
+                if kb[i] == bb:
+                    R[r, nS + 2 + c2] = rhox[i, e]
+                    R[r, nS + 2 + r_ + c2] = rhoy[i, e]
         CR = Ci @ R
         # C^-1 B_j = w_j f_j^T (+ pulley part below); the last column C^-1 a_F.
         Bx = np.empty((nF, nS + 1))
@@ -356,16 +384,18 @@ def structured_basis_solve(basis, geo):
                 By[r, q] = CR[r, q] * fy[q]
             Bx[r, nS] = CR[r, nS]
             By[r, nS] = CR[r, nS + 1]
-        # Pulley terms: G_FF = C (x) I + sum_k phi_k u_k u_k^T (u_k: rho of the full points on k),
-        # and G_Fj f_j gains phi_k u_k (rho_j . f_j) for j on pulley k.  Woodbury:
-        # G_FF^-1 V = C^-1 V - Y (diag(1/phi) + U^T Y)^-1 U^T C^-1 V with Y = C^-1 U.
+        # Body terms: G_FF = C (x) I + U Phi U^T (U: the columns rho[:, e] of the full points on
+        # each body, Phi block diagonal over the bodies' free coordinates), and G_Fj f_j gains
+        # U_b Phi_b (rho_j^T f_j) for j on body b.  Woodbury:
+        # G_FF^-1 V = C^-1 V - Y (Phi^-1 + U^T Y)^-1 U^T C^-1 V with Y = C^-1 U.
         if r_:
             for c2 in range(r_):
-                k = ks[c2]
+                bb = ksb[c2]
+                e = kse[c2]
                 for q in range(nS):
                     j = Sl[q]
-                    if kk[j] == k:
-                        sj = phi[k] * (rhox[j] * fx[q] + rhoy[j] * fy[q])
+                    if kb[j] == bb:
+                        sj = _phi_rho(Phi, bb, e, rhox, rhoy, j, fx[q], fy[q])
                         for r in range(nF):
                             Bx[r, q] += sj * CR[r, nS + 2 + c2]
                             By[r, q] += sj * CR[r, nS + 2 + r_ + c2]
@@ -381,7 +411,30 @@ def structured_basis_solve(basis, geo):
                         Wd[c1, c2] += ux * CR[r, nS + 2 + c2] + uy * CR[r, nS + 2 + r_ + c2]
                     for q in range(nS + 1):
                         Tm[c1, q] += ux * Bx[r, q] + uy * By[r, q]
-                Wd[c1, c1] += 1.0 / phi[ks[c1]]
+            # Phi^-1 on each body's block of columns (the inverse of the inverse-inertia block:
+            # for one coordinate 1/phi)
+            c1 = 0
+            while c1 < r_:
+                c_end = c1
+                while c_end < r_ and ksb[c_end] == ksb[c1]:
+                    c_end += 1
+                nblk = c_end - c1
+                if nblk == 1:
+                    Wd[c1, c1] += 1.0 / Phi[ksb[c1], kse[c1], kse[c1]]
+                else:
+                    blk = np.empty((nblk, nblk))
+                    for a in range(nblk):
+                        for a2 in range(nblk):
+                            blk[a, a2] = Phi[ksb[c1], kse[c1 + a], kse[c1 + a2]]
+                    for a2 in range(nblk):
+                        unit = np.zeros(nblk)
+                        unit[a2] = 1.0
+                        ok_, col = _small_solve(blk, unit)
+                        if not ok_:
+                            return False, x
+                        for a in range(nblk):
+                            Wd[c1 + a, c1 + a2] += col[a]
+                c1 = c_end
             if r_ == 1:
                 Sol = Tm / Wd[0, 0]
             else:
@@ -400,11 +453,12 @@ def structured_basis_solve(basis, geo):
                         By[r, q] -= yy * Sol[c2, q]
             D = -Sol
             for c2 in range(r_):
-                k = ks[c2]
+                bb = ksb[c2]
+                e = kse[c2]
                 for q in range(nS):
                     j = Sl[q]
-                    if kk[j] == k:
-                        D[c2, q] += phi[k] * (rhox[j] * fx[q] + rhoy[j] * fy[q])
+                    if kb[j] == bb:
+                        D[c2, q] += _phi_rho(Phi, bb, e, rhox, rhoy, j, fx[q], fy[q])
         Zx[:, :] = Bx
         Zy[:, :] = By
     # Schur complement on the single points: S u = rS - e^T G_SF z_a
@@ -436,30 +490,40 @@ def structured_basis_solve(basis, geo):
                     for q in range(nS + 1):
                         Px[a, q] += qx * D[c2, q]
                         Py[a, q] += qy * D[c2, q]
-        # pulley sums: qk[k, col] = sum_{l on k} rho_l . Z[l, col]
-        qk = np.zeros((npul, nS + 1))
+        # body sums: qk[b, e, col] = sum_{l on b} rho_l[:, e] . Z[l, col]
+        qk = np.zeros((nbody, nd, nS + 1))
         for r in range(nF):
             i = Fl[r]
-            k = kk[i]
-            if phi[k] != 0.0:
-                for col in range(nS + 1):
-                    qk[k, col] += rhox[i] * Zx[r, col] + rhoy[i] * Zy[r, col]
+            bb = kb[i]
+            if movable[bb]:
+                for e in range(nd):
+                    for col in range(nS + 1):
+                        qk[bb, e, col] += rhox[i, e] * Zx[r, col] + rhoy[i, e] * Zy[r, col]
+        er = np.empty(nd)
         for a in range(nS):
             i = Sl[a]
-            k = kk[i]
-            er = ex[a] * rhox[i] + ey[a] * rhoy[i]
+            bb = kb[i]
+            mv = movable[bb]
+            for e in range(nd):
+                er[e] = ex[a] * rhox[i, e] + ey[a] * rhoy[i, e]
             for q in range(nS):
                 j = Sl[q]
                 g = cc[idx[i], idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
-                if phi[k] != 0.0 and kk[j] == k:
-                    g += phi[k] * er * (rhox[j] * fx[q] + rhoy[j] * fy[q])
+                if mv and kb[j] == bb:
+                    for e in range(nd):
+                        for f in range(nd):
+                            g += Phi[bb, e, f] * er[e] * (rhox[j, f] * fx[q] + rhoy[j, f] * fy[q])
                 g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
-                if phi[k] != 0.0:
-                    g -= phi[k] * er * qk[k, q]
+                if mv:
+                    for e in range(nd):
+                        for f in range(nd):
+                            g -= Phi[bb, e, f] * er[e] * qk[bb, f, q]
                 Sm[a, q] = g
             v = ex[a] * Px[a, nS] + ey[a] * Py[a, nS]
-            if phi[k] != 0.0:
-                v += phi[k] * er * qk[k, nS]
+            if mv:
+                for e in range(nd):
+                    for f in range(nd):
+                        v += Phi[bb, e, f] * er[e] * qk[bb, f, nS]
             rhs[a] -= v
         ok_, u = _small_solve(Sm, rhs)
         if not ok_:
