@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from beltdrive.engine import build
+from beltdrive.engine.bodies import wheel_torques
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.engine.moreau import moreau_steps
 from beltdrive.engine.moreau_system import with_moreau
@@ -55,7 +56,7 @@ def test_simulate_runs_the_example_with_moreau_jean():
     imp = np.zeros(2)
     for k0 in range(180, 200):
         k, y, st = moreau_steps(sysm.model, sysm.data, y, 0.0, h, k0, k0 + 1, sysm.par)
-        imp += sysm.par.last_torque
+        imp += wheel_torques(sysm.model, sysm.par.last_Q)  # the generalised impulse on the wheels
     np.testing.assert_allclose(out.recorder.data["belt_torque_Nm"][-1], imp / (20 * h), rtol=1e-9)
     np.testing.assert_allclose(out.integration.y, y, rtol=0, atol=1e-12 * np.abs(y).max())
     assert np.any(out.recorder.data["contact_set"][-1] == SET_STICKING)

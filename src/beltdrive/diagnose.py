@@ -220,9 +220,18 @@ def _state_entry(system, i: int) -> tuple[dict, str]:
     if i < 2 * lay.nq:
         node = (i - lay.nq) // 4
         return {"node": node, "coordinate": "d/dt " + coord[i % 4]}, f"velocity of belt node {node}"
-    k = (i - 2 * lay.nq) % lay.npul
-    what = "angle" if i < 2 * lay.nq + lay.npul else "speed"
-    return {"pulley": system.names[k], "quantity": what}, f"{what} of pulley {system.names[k]!r}"
+    c = (i - 2 * lay.nq) % lay.nb  # a body coordinate: which body declares it
+    what = "angle" if i < 2 * lay.nq + lay.nb else "speed"
+    bodies = getattr(getattr(system, "model", None), "bodies", None)
+    if bodies is None:  # one coordinate per pulley
+        return {"pulley": system.names[c], "quantity": what}, f"{what} of pulley {system.names[c]!r}"
+    b = int(np.searchsorted(bodies.dof0, c, side="right")) - 1
+    name = system.names[int(bodies.wheel[b])]
+    if int(bodies.ndof[b]) == 1:
+        return {"pulley": name, "quantity": what}, f"{what} of pulley {name!r}"
+    e = c - int(bodies.dof0[b])
+    return ({"pulley": name, "coordinate": e, "quantity": what},
+            f"{what} of coordinate {e} of the body carrying pulley {name!r}")
 
 
 def diverged_failure(system, t_last: float, y_last: np.ndarray, h: float, t_fail: float) -> Failure:

@@ -1,8 +1,8 @@
 """Moreau-Jean time stepping (issue 10): a theta-method with an impulse-level contact LCP per step,
 compiled, over the same model and data as RK4 (:mod:`beltdrive.engine.integrate`).
 
-The step from (t_k, q_k, v_k) to t_{k+1} = t_k + h (v: the belt's nodal rates and the pulleys'
-angular velocities)::
+The step from (t_k, q_k, v_k) to t_{k+1} = t_k + h (v: the belt's nodal rates; the bodies'
+coordinates and velocity coordinates are integrated alongside, see below)::
 
     W = M + h theta C_t + h^2 theta^2 K_t                          (iteration matrix)
     v_free = v_k + W^-1 (h f(q_k, v_k) - h^2 theta K_t v_k)        (smooth forces, linearised once)
@@ -12,9 +12,12 @@ angular velocities)::
 with f the belt's smooth nodal force (axial elasticity, Kelvin damping, bending, gravity: Eqs. 6,
 9; :func:`~beltdrive.engine.belt.belt_forces`) and K_t, C_t its analytic tangent stiffness and
 damping (:mod:`beltdrive.engine.tangent`); W is factorised in its envelope (banded plus the
-closure of the loop).  A free pulley takes h (applied torque at t_k + theta h + weight torque
-at theta_k) / J_P plus its contact torque impulse; a speed-driven pulley has its profile's speed
-at t_{k+1}.
+closure of the loop).  The bodies (:mod:`beltdrive.engine.bodies`, through its interface only:
+:func:`~beltdrive.engine.bodies.body_kinematics`, :func:`~beltdrive.engine.bodies.body_forces`,
+the inverse-inertia blocks): a free coordinate takes ``u_free = u_k + M_b^-1 h Q`` (Q the
+applied forces at t_k + theta h and the weight at the coordinates of t_k; a pulley: h torque /
+J_P) plus ``M_b^-1 G^T P``, the contact impulse through the body-Jacobian rows G of its points; a
+prescribed (speed-driven) coordinate has its profile's value at t_{k+1}.
 
 Contact.  The points and their kinematics are those of
 :func:`~beltdrive.engine.contact.contact_kinematics` at the predictor
@@ -23,7 +26,10 @@ for theta = 1/2), with a look-ahead: every active point whose gap is below ``loo
 candidate, and a candidate enters the contact problem when it is closed or would close during
 the step without contact impulses (``g*_N + h theta min(0, U_N,free) <= 0``).  With the
 relative velocities at the end of the step ``U+ = U_free + D P`` (Delassus matrix
-``D = H^T W^-1 H`` plus ``arm arm' / J_P`` on free pulleys), the impulses solve
+``D = H^T W^-1 H`` plus ``G_r M_b^-1 G_c^T`` for two rows on the same body b: the
+body-Jacobian rows of :func:`~beltdrive.engine.contact.contact_kinematics` through the body's
+inverse-inertia block, zero on prescribed coordinates; nothing here knows which kind of body a
+point lies on), the impulses solve
 
 * Signorini with a gap-stabilising term, ``U_N+ + gamma g*_N / (h theta) >= 0 _|_ P_N >= 0``
   (gamma = 1: the gap after the step, g*_N + h theta U_N+ to first order, is closed: a
@@ -54,7 +60,7 @@ import numpy as np
 from numba import njit
 
 from .belt import belt_forces, gather_elements, skyline_envelope
-from .bodies import gravity_torque, prescribed
+from .bodies import add_generalised_forces, body_forces, body_kinematics, minv_times
 from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
                         STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
 from .contact import Kinematics, contact_apply, contact_kinematics
@@ -72,10 +78,11 @@ class MoreauParams(NamedTuple):
     basis solves: the structured solve is written for the mass matrix's compliance, W is not M).
     ``last_*`` (P,) hold the last step's contact impulses per material point [N s]
     (``last_pulley`` -1: not in the contact problem), relative tangential velocity at the end of
-    the step [m/s], cone; ``last_torque`` (npul,) the belt's torque impulse on each pulley
-    [N m s], ``last_h`` [s] the step; ``acc_PN``, ``acc_PT``, ``acc_torque`` the impulses summed
-    since the output last read them, over ``acc_time`` [s] (the output's forces: their mean over
-    the output interval, sum / time)."""
+    the step [m/s], cone; ``last_Q`` (nb,) the belt's generalised impulse ``G^T P`` on the body
+    coordinates (a pulley: its torque impulse [N m s];
+    :func:`~beltdrive.engine.bodies.wheel_torques` maps it to the wheels), ``last_h`` [s] the
+    step; ``acc_PN``, ``acc_PT``, ``acc_Q`` the impulses summed since the output last read them,
+    over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time)."""
 
     theta: float
     gamma: float
@@ -89,11 +96,11 @@ class MoreauParams(NamedTuple):
     last_PT: np.ndarray
     last_UT: np.ndarray
     last_mu: np.ndarray
-    last_torque: np.ndarray
+    last_Q: np.ndarray
     last_h: np.ndarray
     acc_PN: np.ndarray
     acc_PT: np.ndarray
-    acc_torque: np.ndarray
+    acc_Q: np.ndarray
     acc_time: np.ndarray
 
 
@@ -111,9 +118,9 @@ def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: f
                         pulleys_la=pul._replace(radius=pul.radius + float(lookahead_m)),
                         contact_lcp=model.contact._replace(structured=False),
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
-                        last_UT=np.zeros(P), last_mu=np.zeros(P), last_torque=np.zeros(model.layout.npul),
+                        last_UT=np.zeros(P), last_mu=np.zeros(P), last_Q=np.zeros(model.layout.nb),
                         last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
-                        acc_torque=np.zeros(model.layout.npul), acc_time=np.zeros(1))
+                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1))
 
 
 @njit(**JIT)
@@ -145,10 +152,21 @@ def _dot_cols(hi, hv, r, x):
 
 
 @njit(inline="always", **JIT)
+def _body_dot(G, r, b, dof0, ndof, u):
+    """``G[r] . u_b``: body-Jacobian row r (body-local coordinates) times the velocity coordinates
+    of its body b."""
+    s = 0.0
+    o = dof0[b]
+    for e in range(ndof[b]):
+        s += G[r, e] * u[o + e]
+    return s
+
+
+@njit(inline="always", **JIT)
 def _subset(kin, keep):
-    return Kinematics(kin.idx[keep], kin.pulley[keep], kin.gN[keep], kin.gN_dot[keep], kin.gT_dot[keep],
-                      kin.m[keep], kin.t[keep], kin.armN[keep], kin.armT[keep], kin.wN[keep], kin.wT[keep],
-                      kin.g_all, kin.k_all, kin.active)
+    return Kinematics(kin.idx[keep], kin.pulley[keep], kin.body[keep], kin.gN[keep], kin.gN_dot[keep],
+                      kin.gT_dot[keep], kin.m[keep], kin.t[keep], kin.GN[keep], kin.GT[keep], kin.wN[keep],
+                      kin.wT[keep], kin.g_all, kin.k_all, kin.active)
 
 
 @njit(**JIT)
@@ -156,19 +174,29 @@ def moreau_step(model, data, par, t, y, h):
     """One Moreau-Jean step of size h from (t, y): ``(status, y_new)`` (y_new = y unless OK)."""
     belt = model.belt
     pul = model.pulleys
+    bodies = model.bodies
     con = model.contact
     nq = model.layout.nq
-    npul = model.layout.npul
+    nb = model.layout.nb
+    dof0 = bodies.dof0
+    ndof = bodies.ndof
     th = par.theta
     cnt = data.counters
     cnt[C_RHS] += 1
     q = y[:nq]
     v = y[nq:2 * nq]
-    ang = y[2 * nq:2 * nq + npul].copy()
-    om_s = y[2 * nq + npul:].copy()
-    om, _a0, _t0 = prescribed(pul, model.profiles, t, om_s)
-    om_next, _a1, _t1 = prescribed(pul, model.profiles, t + h, om_s)
-    _o2, _a2, tq_th = prescribed(pul, model.profiles, t + th * h, om_s)
+    qb = y[2 * nq:2 * nq + nb].copy()
+    ub_s = y[2 * nq + nb:].copy()
+    # the bodies at t_k (velocity coordinates, prescribed ones from their profile), their
+    # prescribed velocities at t_{k+1} and their applied forces at t_k + theta h
+    bs0 = body_kinematics(model, t, qb, ub_s)
+    u0 = bs0.u
+    u_next = body_kinematics(model, t + h, qb, ub_s).u
+    Qb = body_forces(model, qb, body_kinematics(model, t + th * h, qb, ub_s))
+    free_c = np.zeros(nb, dtype=np.bool_)  # the free body coordinates
+    for bb in range(bodies.kind.shape[0]):
+        for e in range(ndof[bb]):
+            free_c[dof0[bb] + e] = bodies.free[bb, e]
     conn = belt.conn
     E = gather_elements(q, conn)
     Ed = gather_elements(v, conn)
@@ -195,13 +223,18 @@ def moreau_step(model, data, par, t, y, h):
             r[gr, 0] -= c2 * s
     envelope_solve(W, first, r)
     v_free = v + r[:, 0]
-    torque = tq_th + gravity_torque(ang, pul.ecc, pul.mass, pul.g)
-    om_free = np.empty(npul)
-    for k in range(npul):
-        om_free[k] = om[k] + h * torque[k] / pul.J_P[k] if pul.free[k] else om_next[k]
+    # u_free = u_k + M_b^-1 (h Q) on the free coordinates, the profile's value at t_{k+1} elsewhere
+    hQ = np.empty(nb)
+    for i in range(nb):
+        hQ[i] = h * Qb[i]
+    du = np.zeros(nb)
+    add_generalised_forces(bodies, bs0, du, hQ)
+    u_free = np.empty(nb)
+    for i in range(nb):
+        u_free[i] = u0[i] + du[i] if free_c[i] else u_next[i]
     v_new = v_free
-    om_new = om_free.copy()
-    tq_imp = np.zeros(npul)
+    u_new = u_free.copy()
+    Q_imp = np.zeros(nb)
     par.last_pulley[:] = -1
     par.last_PN[:] = 0.0
     par.last_PT[:] = 0.0
@@ -216,11 +249,12 @@ def moreau_step(model, data, par, t, y, h):
         qs = np.empty(nq)
         for i in range(nq):
             qs[i] = q[i] + c1 * v[i]
-        angs = np.empty(npul)
-        for k in range(npul):
-            angs[k] = ang[k] + c1 * om[k]
+        qbs = np.empty(nb)
+        for i in range(nb):
+            qbs[i] = qb[i] + c1 * u0[i]
         Es = gather_elements(qs, conn)
-        kin0 = contact_kinematics(con, par.pulleys_la, Es, Ed, angs, om)
+        bss = body_kinematics(model, t, qbs, ub_s)  # the bodies at the predictor
+        kin0 = contact_kinematics(con, par.pulleys_la, bodies, bss, Es, Ed)
         la = par.lookahead
         pen = 0.0
         for p in range(kin0.active.shape[0]):
@@ -233,7 +267,7 @@ def moreau_step(model, data, par, t, y, h):
             nk = 0
             keep = np.empty(n0, dtype=np.int64)
             for i in range(n0):
-                uN = _dot_cols(hi0, hv0, i, v_free) + kin0.armN[i] * om_free[kin0.pulley[i]]
+                uN = _dot_cols(hi0, hv0, i, v_free) + _body_dot(kin0.GN, i, kin0.body[i], dof0, ndof, u_free)
                 if kin0.gN[i] + la + h * th * min(uN, 0.0) <= 0.0:
                     keep[nk] = i
                     nk += 1
@@ -243,20 +277,22 @@ def moreau_step(model, data, par, t, y, h):
                 hiN, hvN = point_columns(con, conn, kin.idx, kin.m)
                 hiT, hvT = point_columns(con, conn, kin.idx, kin.t)
                 n2 = 2 * nc
+                nd = kin.GN.shape[1]
                 hi = np.empty((n2, 8), dtype=np.int64)
                 hv = np.empty((n2, 8))
-                arm = np.empty(n2)
-                kk = np.empty(n2, dtype=np.int64)
+                G = np.empty((n2, nd))  # body-Jacobian rows [G_N; G_T] and their bodies
+                rb = np.empty(n2, dtype=np.int64)
                 for i in range(nc):
                     for a in range(8):
                         hi[i, a] = hiN[i, a]
                         hv[i, a] = hvN[i, a]
                         hi[nc + i, a] = hiT[i, a]
                         hv[nc + i, a] = hvT[i, a]
-                    arm[i] = kin.armN[i]
-                    arm[nc + i] = kin.armT[i]
-                    kk[i] = kin.pulley[i]
-                    kk[nc + i] = kin.pulley[i]
+                    for e in range(nd):
+                        G[i, e] = kin.GN[i, e]
+                        G[nc + i, e] = kin.GT[i, e]
+                    rb[i] = kin.body[i]
+                    rb[nc + i] = kin.body[i]
                 WH = np.zeros((nq, n2))
                 for c in range(n2):
                     for a in range(8):
@@ -269,16 +305,22 @@ def moreau_step(model, data, par, t, y, h):
                         for a in range(8):
                             s += hv[rr, a] * WH[hi[rr, a], c]
                         D[rr, c] = s
+                # the bodies' part G_r M_b^-1 G_c^T for rows on the same body (zero on
+                # prescribed coordinates)
+                MG = np.empty((n2, nd))
                 for rr in range(n2):
-                    k = kk[rr]
-                    if pul.free[k]:
-                        g = arm[rr] / pul.J_P[k]
-                        for c in range(n2):
-                            if kk[c] == k:
-                                D[rr, c] += g * arm[c]
+                    minv_times(bodies, bss, rb[rr], G[rr], MG[rr])
+                for rr in range(n2):
+                    bb = rb[rr]
+                    for c in range(n2):
+                        if rb[c] == bb:
+                            s = 0.0
+                            for e in range(ndof[bb]):
+                                s += MG[rr, e] * G[c, e]
+                            D[rr, c] += s
                 Uf = np.empty(n2)
                 for rr in range(n2):
-                    Uf[rr] = _dot_cols(hi, hv, rr, v_free) + arm[rr] * om_free[kk[rr]]
+                    Uf[rr] = _dot_cols(hi, hv, rr, v_free) + _body_dot(G, rr, rb[rr], dof0, ndof, u_free)
                 mu = np.empty(nc)
                 for i in range(nc):
                     p = kin.idx[i]
@@ -319,40 +361,40 @@ def moreau_step(model, data, par, t, y, h):
                 z = np.zeros(nc)
                 sets_ = ContactSets(np.empty(0, dtype=np.int64), ar, ar.copy(), np.zeros(nc, dtype=np.bool_), z,
                                     np.ones(nc, dtype=np.bool_), z.copy(), mu.copy(), mu.copy())
-                sol = solve_lcp(prob, sets_, kin, par.contact_lcp, pul, data)
+                sol = solve_lcp(prob, sets_, kin, par.contact_lcp, bodies, bss, data)
                 cnt[C_LCP_SOLVES] += 1
                 cnt[C_MAX_LCP_SIZE] = max(cnt[C_MAX_LCP_SIZE], sol.size)
                 if not sol.ok:
                     return STATUS_LCP_FAILED, y
-                forces = contact_apply(sol, sets_, kin, con, belt, nq, npul, data)
+                forces = contact_apply(sol, sets_, kin, con, belt, bodies, nq, nb, data)
                 cnt[C_MAX_LCP_RESIDUAL] = max(cnt[C_MAX_LCP_RESIDUAL], forces.resid)
                 dv = forces.gen.reshape((nq, 1)).copy()
                 envelope_solve(W, first, dv)
                 v_new = v_free + dv[:, 0]
-                for k in range(npul):
-                    tq_imp[k] = forces.torque[k]
-                    if pul.free[k]:
-                        om_new[k] = om_free[k] + tq_imp[k] / pul.J_P[k]
+                for i in range(nb):
+                    Q_imp[i] = forces.Q[i]
+                add_generalised_forces(bodies, bss, u_new, Q_imp)  # u+ = u_free + M_b^-1 G^T P
                 for i in range(nc):
                     p = kin.idx[i]
                     par.last_pulley[p] = kin.pulley[i]
                     par.last_PN[p] = forces.lamN[i]
                     par.last_PT[p] = forces.lamT[i]
                     par.last_mu[p] = mu[i]
-                    par.last_UT[p] = _dot_cols(hiT, hvT, i, v_new) + kin.armT[i] * om_new[kin.pulley[i]]
+                    par.last_UT[p] = _dot_cols(hiT, hvT, i, v_new) + _body_dot(kin.GT, i, kin.body[i], dof0, ndof,
+                                                                                u_new)
                     par.acc_PN[p] += forces.lamN[i]
                     par.acc_PT[p] += forces.lamT[i]
-    for k in range(npul):
-        par.last_torque[k] = tq_imp[k]
-        par.acc_torque[k] += tq_imp[k]
+    for i in range(nb):
+        par.last_Q[i] = Q_imp[i]
+        par.acc_Q[i] += Q_imp[i]
     par.acc_time[0] += h
     y_new = np.empty(y.shape[0])
     for i in range(nq):
         y_new[i] = q[i] + h * ((1.0 - th) * v[i] + th * v_new[i])
         y_new[nq + i] = v_new[i]
-    for k in range(npul):
-        y_new[2 * nq + k] = ang[k] + h * ((1.0 - th) * om[k] + th * om_new[k])
-        y_new[2 * nq + npul + k] = om_new[k]
+    for i in range(nb):
+        y_new[2 * nq + i] = qb[i] + h * ((1.0 - th) * u0[i] + th * u_new[i])
+        y_new[2 * nq + nb + i] = u_new[i]
     if not np.all(np.isfinite(y_new)):
         return STATUS_DIVERGED, y
     return STATUS_OK, y_new

@@ -10,7 +10,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import joint_torques, prescribed
+from .bodies import body_kinematics, joint_torques, wheel_torques
 from .constants import SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from .contact import contact_kinematics
 from .moreau import MoreauParams, moreau_params, moreau_stepper
@@ -22,7 +22,8 @@ __all__ = ["MoreauSystem", "with_moreau"]
 class MoreauSystem(System):
     """A :class:`~beltdrive.engine.system.System` integrated by Moreau-Jean: its settings
     ``par`` and the stepper.  A sample records, instead of RK4's acceleration-level evaluation,
-    the mean contact forces and belt torques since the previous sample (impulses summed over the
+    the mean contact forces and belt torques (generalised forces on the body coordinates, mapped
+    to the wheels) since the previous sample (impulses summed over the
     steps / their time: a sample of one step would alias the step-scale oscillation of the
     theta-method), and the sets and relative velocities of the last step; it then restarts the
     sums."""
@@ -43,19 +44,19 @@ class MoreauSystem(System):
         rec = sample(self, t, y, bp_xi, record_nodes)
         par = self.par
         dt = float(par.acc_time[0])
-        acc_torque = par.acc_torque.copy()
+        acc_Q = par.acc_Q.copy()
         acc_PN = par.acc_PN.copy()
         acc_PT = par.acc_PT.copy()
-        for a in (par.acc_PN, par.acc_PT, par.acc_torque, par.acc_time):
+        for a in (par.acc_PN, par.acc_PT, par.acc_Q, par.acc_time):
             a[:] = 0.0
         model = self.model
-        pul = model.pulleys
         y = np.ascontiguousarray(y, dtype=float)
-        p, pd, theta, omega = self.split(y)
-        om, alpha, tq_ext = prescribed(pul, model.profiles, float(t), omega.copy())
-        belt_torque = acc_torque / dt if dt > 0 else np.zeros_like(acc_torque)
-        rec["belt_torque_Nm"] = belt_torque.copy()
-        rec["drive_torque_Nm"] = joint_torques(pul, np.ascontiguousarray(theta), alpha, tq_ext, belt_torque)
+        p, pd, qb, ub = self.split(y)
+        qb = np.ascontiguousarray(qb)
+        bs = body_kinematics(model, float(t), qb, np.ascontiguousarray(ub))
+        Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
+        rec["belt_torque_Nm"] = wheel_torques(model, Q_belt)
+        rec["drive_torque_Nm"] = joint_torques(model, qb, bs.alpha_p, bs.Q_ext, Q_belt)
         if not self.has_contact:
             return rec
         conn = model.belt.conn
@@ -66,8 +67,8 @@ class MoreauSystem(System):
         # wrap angles of every point near a pulley (an edge point of the last step may no longer
         # be a candidate at this state); point lengths over the candidates of this state
         con_all = model.contact._replace(always=np.ones(P, dtype=np.bool_))
-        kin = contact_kinematics(con_all, par.pulleys_la, E, Ed, np.ascontiguousarray(theta), om)
-        kin_c = contact_kinematics(model.contact, par.pulleys_la, E, Ed, np.ascontiguousarray(theta), om)
+        kin = contact_kinematics(con_all, par.pulleys_la, model.bodies, bs, E, Ed)
+        kin_c = contact_kinematics(model.contact, par.pulleys_la, model.bodies, bs, E, Ed)
         lN = np.where(on, acc_PN / dt, 0.0) if dt > 0 else np.zeros(P)
         lT = np.where(on, acc_PT / dt, 0.0) if dt > 0 else np.zeros(P)
         stick = np.abs(par.last_PT) < par.last_mu * par.last_PN * (1.0 - STICK_MARGIN)
@@ -91,8 +92,8 @@ class MoreauSystem(System):
         return rec
 
 
-_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_torque", "last_h", "acc_PN", "acc_PT",
-                "acc_torque", "acc_time")
+_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_Q", "last_h", "acc_PN", "acc_PT",
+                "acc_Q", "acc_time")
 
 
 def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:

@@ -2,8 +2,8 @@
 contact LCP, in plain NumPy (dense) over the engine's model and data.  Not selectable from a
 drive file; the reference the compiled stepper is tested against.
 
-The step from (t_k, q_k, v_k) to t_{k+1} = t_k + h (v: the belt's nodal rates and the pulleys'
-angular velocities)::
+The step from (t_k, q_k, v_k) to t_{k+1} = t_k + h (v: the belt's nodal rates; the bodies'
+velocity coordinates u alongside)::
 
     W = M + h theta C_t + h^2 theta^2 K_t                          (iteration matrix)
     v_free = v_k + W^-1 (h f(q_k, v_k) - h^2 theta K_t v_k)        (smooth forces, linearised once)
@@ -11,15 +11,18 @@ angular velocities)::
     q_{k+1} = q_k + h ((1 - theta) v_k + theta v+)
 
 with f the belt's smooth nodal force (axial elasticity, Kelvin damping, bending, gravity: Eqs. 6,
-9) and K_t, C_t its tangent stiffness and damping (:mod:`beltdrive.engine.tangent`).  A free
-pulley takes h (applied torque at t_k + theta h + weight torque at theta_k)/J_P plus its contact
-torque impulse; a speed-driven pulley has the profile's speed at t_{k+1}.
+9) and K_t, C_t its tangent stiffness and damping (:mod:`beltdrive.engine.tangent`).  The bodies
+through their interface (:mod:`beltdrive.engine.bodies`): a free coordinate takes
+``u_k + M_b^-1 h Q`` (applied forces at t_k + theta h, weight at the coordinates of t_k) plus
+``M_b^-1 G^T P``; a prescribed (speed-driven) one has the profile's value at t_{k+1}.
 
 Contact (the points and kinematics of :func:`beltdrive.engine.contact.contact_kinematics`,
 taken at the predictor q* = q_k + h (1 - theta) v_k, from which q_{k+1} = q* + h theta v+, with a
 look-ahead: every active point whose gap is below ``lookahead_m``): the relative velocities at
-the end of the step are ``U+ = U_free + D P`` with the Delassus matrix ``D = H^T W^-1 H``
-(+ arm arm'/J_P of free pulleys), and the impulses solve
+the end of the step are ``U+ = U_free + D P`` with the Delassus matrix
+``D = H^T W^-1 H + G^T M_b^-1 G`` (G the points' body-Jacobian rows placed in the body
+coordinates, M_b^-1 the block-diagonal inverse inertia of the bodies, zero on prescribed
+coordinates), and the impulses solve
 
 * Signorini with a gap-stabilising term: ``U_N+ + gamma g*_N / (h theta) >= 0, P_N >= 0``,
   complementary (gamma = 1: the gap after the step, to first order, is closed: a
@@ -47,7 +50,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..engine.belt import belt_forces, gather_elements
-from ..engine.bodies import gravity_torque, prescribed
+from ..engine.bodies import body_forces, body_kinematics, inverse_inertia
 from ..engine.constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, STATUS_LCP_FAILED,
                                 STATUS_OK)
 from ..engine.contact import contact_apply, contact_kinematics
@@ -58,14 +61,15 @@ from ..engine.tangent import assemble_dense, element_tangents
 __all__ = ["MoreauJeanPrototype", "StepInfo", "point_directions"]
 
 #: the fields of :class:`~beltdrive.engine.contact.Kinematics` over the closed points
-KIN_POINT_FIELDS = ("idx", "pulley", "gN", "gN_dot", "gT_dot", "m", "t", "armN", "armT", "wN", "wT")
+KIN_POINT_FIELDS = ("idx", "pulley", "body", "gN", "gN_dot", "gT_dot", "m", "t", "GN", "GT", "wN", "wT")
 
 
 @dataclass
 class StepInfo:
     """What one step produced: ``status``; the contact points ``idx`` (material points), their
     pulley, gaps at t_k ``gN``, impulses ``PN``, ``PT`` [N s], sets (SET_*), relative velocities at
-    the end of the step ``UN``, ``UT`` [m/s]; the belt's torque impulse on each pulley [N m s]."""
+    the end of the step ``UN``, ``UT`` [m/s]; the belt's generalised impulse ``G^T P`` on the body
+    coordinates ``Q_impulse`` (a pulley: its torque impulse [N m s])."""
 
     status: int
     idx: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
@@ -76,9 +80,40 @@ class StepInfo:
     sets: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
     UN: np.ndarray = field(default_factory=lambda: np.empty(0))
     UT: np.ndarray = field(default_factory=lambda: np.empty(0))
-    torque_impulse: np.ndarray = field(default_factory=lambda: np.empty(0))
+    Q_impulse: np.ndarray = field(default_factory=lambda: np.empty(0))
     mu: np.ndarray = field(default_factory=lambda: np.empty(0))
     kin: object = None
+
+
+def body_columns(bodies, kin_body, G, nb):
+    """The body part of the columns of H: the body-Jacobian rows G (n, nd) of points on the
+    bodies ``kin_body``, placed in the body coordinates (nb, n)."""
+    Hb = np.zeros((nb, len(kin_body)))
+    for i, b in enumerate(kin_body):
+        o, n = int(bodies.dof0[b]), int(bodies.ndof[b])
+        Hb[o:o + n, i] = G[i, :n]
+    return Hb
+
+
+def inverse_inertia_matrix(bodies, bs, nb):
+    """The block-diagonal inverse inertia of all bodies (nb, nb), zero on prescribed coordinates."""
+    nd = bodies.free.shape[1]
+    Minv = np.zeros((nb, nb))
+    blk = np.zeros((nd, nd))
+    for b in range(bodies.kind.shape[0]):
+        inverse_inertia(bodies, bs, b, blk)
+        o, n = int(bodies.dof0[b]), int(bodies.ndof[b])
+        Minv[o:o + n, o:o + n] = blk[:n, :n]
+    return Minv
+
+
+def free_coordinates(bodies, nb):
+    """Which body coordinates are free (nb,) bool."""
+    out = np.zeros(nb, dtype=bool)
+    for b in range(bodies.kind.shape[0]):
+        o, n = int(bodies.dof0[b]), int(bodies.ndof[b])
+        out[o:o + n] = bodies.free[b, :n]
+    return out
 
 
 def point_directions(contact, conn, idx, d, n_dof):
@@ -126,18 +161,21 @@ class MoreauJeanPrototype:
         """One step from (t, y): ``(y_new, StepInfo)`` (y_new = y when the LCP failed)."""
         model = self.model
         belt = model.belt
-        pul = model.pulleys
+        bodies = model.bodies
         con = model.contact
         lay = model.layout
-        nq, npul = lay.nq, lay.npul
+        nq, nb = lay.nq, lay.nb
         th = self.theta
         q = y[:nq]
         v = y[nq:2 * nq]
-        ang = y[2 * nq:2 * nq + npul]
-        om_state = y[2 * nq + npul:]
-        om, _alpha, _tq = prescribed(pul, model.profiles, float(t), om_state.copy())
-        om_next, _a1, _t1 = prescribed(pul, model.profiles, float(t + h), om_state.copy())
-        _o, _a2, tq_th = prescribed(pul, model.profiles, float(t + th * h), om_state.copy())
+        qb = np.ascontiguousarray(y[2 * nq:2 * nq + nb])
+        ub_state = np.ascontiguousarray(y[2 * nq + nb:])
+        bs0 = body_kinematics(model, float(t), qb, ub_state.copy())
+        u0 = bs0.u
+        u_next = body_kinematics(model, float(t + h), qb, ub_state.copy()).u
+        Qb = body_forces(model, qb, body_kinematics(model, float(t + th * h), qb, ub_state.copy()))
+        free_c = free_coordinates(bodies, nb)
+        Minv0 = inverse_inertia_matrix(bodies, bs0, nb)
         E = gather_elements(q, belt.conn)
         Ed = gather_elements(v, belt.conn)
         f = belt_forces(belt, E, Ed, nq)
@@ -147,38 +185,41 @@ class MoreauJeanPrototype:
         W = self.M + (h * th) * C + (h * h * th * th) * K
         lu = sla.lu_factor(W)
         v_free = v + sla.lu_solve(lu, h * f - (h * h * th) * (K @ v))
-        torque = tq_th + gravity_torque(np.ascontiguousarray(ang), pul.ecc, pul.mass, pul.g)
-        om_free = np.where(pul.free, om + h * torque / pul.J_P, om_next)
-        info = StepInfo(status=STATUS_OK, torque_impulse=np.zeros(npul))
+        u_free = np.where(free_c, u0 + Minv0 @ (h * Qb), u_next)
+        info = StepInfo(status=STATUS_OK, Q_impulse=np.zeros(nb))
         gen = np.zeros(nq)
-        tq_imp = np.zeros(npul)
+        Q_imp = np.zeros(nb)
+        Minv = Minv0
         if con.enabled:
             c1 = h * (1.0 - th)  # kinematics at the predictor q* = q_k + h (1 - theta) v_k
             Es = gather_elements(q + c1 * v, belt.conn)
-            kin = contact_kinematics(con, self.pulleys_la, Es, Ed, np.ascontiguousarray(ang + c1 * om), om)
+            bss = body_kinematics(model, float(t), np.ascontiguousarray(qb + c1 * u0), ub_state.copy())
+            Minv = inverse_inertia_matrix(bodies, bss, nb)
+            kin = contact_kinematics(con, self.pulleys_la, bodies, bss, Es, Ed)
             nc = kin.idx.shape[0]
             cnt = self.data.counters
             if nc:
-                res = self._contact(kin, v_free, om_free, lu, h)
+                res = self._contact(kin, v_free, u_free, lu, h, bss, Minv)
                 if res is None:
                     return y, StepInfo(status=STATUS_LCP_FAILED, kin=kin)
-                gen, tq_imp, info = res
+                gen, Q_imp, info = res
             gall = kin.g_all + self.lookahead
             act = kin.active
             if act.any():
                 cnt[C_MAX_PENETRATION] = max(cnt[C_MAX_PENETRATION], -gall[act].min())
         v_new = v_free + sla.lu_solve(lu, gen) if np.any(gen) else v_free
-        om_new = np.where(pul.free, om_free + tq_imp / pul.J_P, om_next)
+        u_new = np.where(free_c, u_free + Minv @ Q_imp, u_next)
         q_new = q + h * ((1.0 - th) * v + th * v_new)
-        ang_new = ang + h * ((1.0 - th) * om + th * om_new)
-        y_new = np.concatenate([q_new, v_new, ang_new, om_new])
+        qb_new = qb + h * ((1.0 - th) * u0 + th * u_new)
+        y_new = np.concatenate([q_new, v_new, qb_new, u_new])
         if info.idx.shape[0]:
             # relative velocities at the end of the step
-            HN = point_directions(con, belt.conn, info.idx, info.kin.m, nq)
-            HT = point_directions(con, belt.conn, info.idx, info.kin.t, nq)
-            info.UN = HN.T @ v_new + info.kin.armN * om_new[info.pulley]
-            info.UT = HT.T @ v_new + info.kin.armT * om_new[info.pulley]
-        info.torque_impulse = tq_imp
+            k = info.kin
+            HN = point_directions(con, belt.conn, info.idx, k.m, nq)
+            HT = point_directions(con, belt.conn, info.idx, k.t, nq)
+            info.UN = HN.T @ v_new + body_columns(bodies, k.body, k.GN, nb).T @ u_new
+            info.UT = HT.T @ v_new + body_columns(bodies, k.body, k.GT, nb).T @ u_new
+        info.Q_impulse = Q_imp
         return y_new, info
 
     def cone(self, kin):
@@ -190,35 +231,31 @@ class MoreauJeanPrototype:
         stuck = d.memN[p] & d.memH[p] & ~d.memK[p]
         return np.where(stuck, pul.mu0[kin.pulley], pul.mu[kin.pulley])
 
-    def _contact(self, kin, v_free, om_free, lu, h):
+    def _contact(self, kin, v_free, u_free, lu, h, bstate, Minv):
         model = self.model
         belt = model.belt
-        pul = model.pulleys
+        bodies = model.bodies
         con = model.contact
         nq = model.layout.nq
-        npul = model.layout.npul
+        nb = model.layout.nb
         gN = kin.gN + self.lookahead
         # the points that would close in this step without contact forces (and the closed ones)
         HN = point_directions(con, belt.conn, kin.idx, kin.m, nq)
-        UfN = HN.T @ v_free + kin.armN * om_free[kin.pulley]
+        UfN = HN.T @ v_free + body_columns(bodies, kin.body, kin.GN, nb).T @ u_free
         keep = np.flatnonzero(gN + h * self.theta * np.minimum(UfN, 0.0) <= 0.0)
         kin = kin._replace(**{k: getattr(kin, k)[keep] for k in KIN_POINT_FIELDS})
         gN = gN[keep]
         nc = kin.idx.shape[0]
         if nc == 0:
-            return np.zeros(nq), np.zeros(npul), StepInfo(status=STATUS_OK, kin=kin)
+            return np.zeros(nq), np.zeros(nb), StepInfo(status=STATUS_OK, kin=kin)
         HN = point_directions(con, belt.conn, kin.idx, kin.m, nq)
         HT = point_directions(con, belt.conn, kin.idx, kin.t, nq)
         H = np.hstack([HN, HT])
         WH = sla.lu_solve(lu, H)
-        D = H.T @ WH
-        arm = np.concatenate([kin.armN, kin.armT])
-        kk = np.concatenate([kin.pulley, kin.pulley])
-        free = pul.free[kk]
-        same = (kk[:, None] == kk[None, :]) & free[:, None] & free[None, :]
-        D = D + np.where(same, np.outer(arm, arm) / pul.J_P[kk][:, None], 0.0)
-        UfN = HN.T @ v_free + kin.armN * om_free[kin.pulley]
-        UfT = HT.T @ v_free + kin.armT * om_free[kin.pulley]
+        Hb = np.hstack([body_columns(bodies, kin.body, kin.GN, nb), body_columns(bodies, kin.body, kin.GT, nb)])
+        D = H.T @ WH + Hb.T @ Minv @ Hb
+        UfN = HN.T @ v_free + Hb[:, :nc].T @ u_free
+        UfT = HT.T @ v_free + Hb[:, nc:].T @ u_free
         mu = self.cone(kin)
         # mechanical block, lambda_N columns combined with -mu times the tangential ones
         # (x = [P_N, P_H01, kappa_2], P_T = P_H01 - mu P_N)
@@ -240,13 +277,13 @@ class MoreauJeanPrototype:
         z = np.zeros(nc)
         sets_ = ContactSets(np.empty(0, dtype=np.int64), ar, ar.copy(), np.zeros(nc, dtype=np.bool_), z,
                             np.ones(nc, dtype=np.bool_), z.copy(), mu.copy(), mu.copy())
-        sol = solve_lcp(prob, sets_, kin, self.contact_lcp, pul, d)
+        sol = solve_lcp(prob, sets_, kin, self.contact_lcp, bodies, bstate, d)
         d.counters[C_LCP_SOLVES] += 1
         d.counters[C_MAX_LCP_SIZE] = max(d.counters[C_MAX_LCP_SIZE], sol.size)
         if not sol.ok:
             return None
-        forces = contact_apply(sol, sets_, kin, con, belt, nq, npul, d)
+        forces = contact_apply(sol, sets_, kin, con, belt, bodies, nq, nb, d)
         d.counters[C_MAX_LCP_RESIDUAL] = max(d.counters[C_MAX_LCP_RESIDUAL], forces.resid)
         info = StepInfo(status=STATUS_OK, idx=kin.idx.copy(), pulley=kin.pulley.copy(), gN=gN, PN=forces.lamN.copy(),
                         PT=forces.lamT.copy(), sets=forces.sets.copy(), mu=mu, kin=kin)
-        return forces.gen, forces.torque, info
+        return forces.gen, forces.Q, info

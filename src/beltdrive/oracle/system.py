@@ -115,7 +115,7 @@ class CompiledSystem:
     def layout(self):
         from ..engine.model import Layout
 
-        return Layout(nq=self.nq, npul=self.pulleys.n)
+        return Layout(nq=self.nq, nb=self.pulleys.n)  # one body coordinate per pulley
 
     @property
     def n_state(self) -> int:
