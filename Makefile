@@ -22,7 +22,8 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 # One core (BLAS and Numba single-threaded): the issue's target machine.  BENCH_ARGS=--quick
-# skips the three full 1.5 s runs and the 0.05 s trajectory check.
+# skips the three full 1.5 s runs and the 0.05 s trajectory check; --skip-compile keeps the
+# previous cold-compilation numbers instead of re-measuring them (minutes on a loaded machine).
 bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 NUMBA_NUM_THREADS=1 \
 		$(BIN)/python benchmarks/bench.py $(BENCH_ARGS)

@@ -613,6 +613,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--full-runs", type=int, default=3, help="timed full runs (median); 0 skips them")
     ap.add_argument("--quick", action="store_true", help="no full runs and no trajectory check")
+    ap.add_argument("--skip-compile", action="store_true",
+                    help="do not re-measure the cold compilation (minutes on a loaded machine): keep the entry "
+                         "of the previous results file, marked as such")
     ap.add_argument("--no-trajectory", action="store_true", help="skip the 0.05 s trajectory check")
     ap.add_argument("--no-step-check", action="store_true",
                     help="skip the full run at contact.model_step_s that justifies the example's step")
@@ -639,8 +642,13 @@ def main(argv=None) -> int:
                        "numpy": np.__version__, "cpus": os.cpu_count(), "threads": 1,
                        "load_average_at_start": os.getloadavg()[0]},
            "date": time.strftime("%Y-%m-%d %H:%M")}
-    log("compilation ...")
-    res["compile"] = compile_times()
+    if args.skip_compile:
+        prev = json.loads(args.out.read_text()) if args.out.exists() else {}
+        res["compile"] = dict(prev.get("compile", {}), not_remeasured="kept from the previous results file "
+                              f"({prev.get('date', 'unknown date')}), --skip-compile")
+    else:
+        log("compilation ...")
+        res["compile"] = compile_times()
     drive = load_drive(EXAMPLE)
     if args.full_runs > 0:
         log("full runs ...")
