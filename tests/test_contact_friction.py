@@ -43,7 +43,8 @@ def _ring_on_pulley(omega_profile, mu=MU, mu0=MU, n_el=24):
     ring = build(drive)  # the belt alone; the pulley is added to its model by hand
     pul = PulleyModel(P=np.zeros((1, 2)), ecc=np.zeros((1, 2)), radius=np.array([R]), mass=np.array([1.0]),
                       J_P=np.array([0.02]), kind=np.array([KIND_SPEED]), free=np.array([False]),
-                      mu=np.array([mu]), mu0=np.array([mu0]), g=np.zeros(2))
+                      mu=np.array([mu]), mu0=np.array([mu0]), g=np.zeros(2), damping=np.zeros(1), st_a=np.zeros(1),
+                      st_b=np.zeros(1), st_table=np.zeros(1, dtype=np.bool_), side=np.ones(1, dtype=np.int64))
     contact, points = contact_model(drive, ring.mesh, ring.path, pul)
     model = ring.model._replace(layout=Layout(nq=ring.nq, nb=1), pulleys=pul, bodies=bodies_of(pul),
                                 contact=contact, profiles=encode([omega_profile]))

@@ -448,13 +448,20 @@ def test_trajectory_matches_the_oracle(name):
     assert _rel(reduced_state(ref, eng, res.y), y_ref) < 1e-8
 
 
+def _oracle_takes(drive) -> bool:
+    """Whether the oracle models ``drive``: inner wraps of a centreline belt around pulleys on fixed
+    joints with time profiles (no back wraps, thickness, tensioner, speed-dependent torque,
+    bearing damping, groove)."""
+    return drive.belt.thickness_m == 0.0 and all(
+        p.wrap == "inner" and p.tensioner is None and p.drive.kind != "speed_torque" and p.bearing_damping_N_m_s == 0.0
+        and p.groove_angle_rad is None for p in drive.pulleys)
+
+
 def test_examples_match_the_oracle():
     """A short run of every example: the engine's samples against the oracle's."""
-    from beltdrive.model import simulator_unsupported
-
     for path in sorted((ROOT / "examples").glob("*.toml")):
         drive = load_drive(path)
-        if simulator_unsupported(drive):  # serpentine examples: `beltdrive analytic` only, for now
+        if not _oracle_takes(drive):  # serpentine examples: the oracle has pulleys on fixed joints only
             continue
         t_end = 40 * drive.solver.step_s
         drive = drive.model_copy(update={"solver": drive.solver.model_copy(update={"output_interval_s": t_end / 2})})

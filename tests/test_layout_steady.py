@@ -354,9 +354,7 @@ def test_run_rejects_the_engine_only_features_with_the_field_named(tmp_path, cap
     f.write_text(FEAD.read_text())
     assert beltdrive_main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    for field in ("belt.thickness_m", "pulleys.idler.wrap", "pulleys.tensioner.tensioner",
-                  "pulleys.alternator.drive.kind", "pulleys.ac.bearing_damping_N_m_s",
-                  "pulleys.crank.groove_angle_rad"):
+    for field in ("pulleys.tensioner.tensioner",):
         assert field in err
     assert "not supported by the simulator yet" in err
     assert not (tmp_path / "o").exists()

@@ -20,11 +20,11 @@ Sign conventions
 
 Features the simulator does not support yet
 -------------------------------------------
-``wrap = "back"``, ``belt.thickness_m > 0``, ``[pulleys.tensioner]``,
-``drive.kind = "speed_torque"``, ``bearing_damping_N_m_s > 0`` and
-``groove_angle_rad`` are read and validated here and used by ``beltdrive
-analytic``; :func:`simulator_unsupported` lists them so that ``beltdrive run``
-can reject such a drive with a message naming the field.
+``[pulleys.tensioner]`` is read and validated here and used by ``beltdrive
+analytic``; :func:`simulator_unsupported` lists it so that ``beltdrive run``
+can reject such a drive with a message naming the field.  Back wraps, a belt
+thickness, speed-dependent torques, bearing damping and groove angles are
+simulated (issue 12).
 """
 
 from __future__ import annotations
@@ -502,20 +502,10 @@ def simulator_unsupported(drive: Drive) -> list[str]:
     """
     why = "not supported by the simulator yet (beltdrive analytic takes it)"
     out = []
-    if drive.belt.thickness_m != 0.0:
-        out.append(f"belt.thickness_m: a belt thickness > 0 is {why}")
     for p in drive.pulleys:
         f = f"pulleys.{p.name}"
-        if p.wrap != "inner":
-            out.append(f"{f}.wrap: wrap = 'back' is {why}")
         if p.tensioner is not None:
             out.append(f"{f}.tensioner: a tensioner arm is {why}")
-        if p.drive.kind == "speed_torque":
-            out.append(f"{f}.drive.kind: 'speed_torque' is {why}")
-        if p.bearing_damping_N_m_s != 0.0:
-            out.append(f"{f}.bearing_damping_N_m_s: bearing damping is {why}")
-        if p.groove_angle_rad is not None:
-            out.append(f"{f}.groove_angle_rad: a groove angle (wedge friction) is {why}")
     return out
 
 

@@ -147,7 +147,10 @@ def make_summary(sysm, rec: Recorder, res: IntegrationResult, t_end: float) -> d
     }
     if sysm.has_contact:
         if hasattr(sysm, "model"):
-            summary.update(contact_summary(sysm, rec, window))
+            extra = contact_summary(sysm, rec, window)
+            for name, vals in extra.pop("pulleys").items():
+                summary["pulleys"][name].update(vals)
+            summary.update(extra)
         else:
             summary.update(sysm.contact.summary(rec, window))
     return summary

@@ -24,12 +24,22 @@ contact points on one body is ``G_r M^-1 G_q^T``, a low-rank update of rank ndof
 body type (a tensioner arm, an idler on a lever) adds its branch to the functions of this module
 and its fields to the model; the contact and LCP code stay as they are.
 
-Body types:
+Body types (a new type adds its branch to :func:`body_kinematics`, :func:`body_forces`,
+:func:`wheel_centres`, :func:`wheel_angles`, :func:`wheel_torques`, :func:`bearing_torques`,
+:func:`joint_torques`):
 
 * ``BODY_PULLEY``: a pulley on a revolute joint to ground at P (Section 2, Eqs. 14-15); one
   coordinate, its angle theta; O = P, V = 0, Jw = 1, no bias; the geometric centre
   ``P + A(theta) u_e`` (eccentricity u_e); inverse inertia ``1/J_P`` about P,
   ``J_P = J + m |e|^2``; the torque of its weight about P.
+* ``BODY_ARM``: a pulley on a tensioner arm pivoting about a fixed point (issue 12); two
+  coordinates, the pulley's (absolute) angle and the arm angle phi (the polar angle of the pulley
+  centre about the pivot).  Centre ``c = pivot + L (cos phi, sin phi)``; O = c, ``V = L phi_dot
+  (-sin phi, cos phi)`` (JV: the arm column), ``Jw = (1, 0)``, bias ``aO = -L phi_dot^2 (cos phi,
+  sin phi)``; inertia ``diag(J, J_arm + m L^2)`` (the kinetic energy of pulley and arm in these
+  coordinates); forces: the pulley's drive, the bearing damping on the relative rotation of pulley
+  and arm (on both), and on the arm the torsion spring ``preload - k (phi - phi_n)``, its viscous
+  damping and regularised dry friction (:func:`arm_torque`) and the pulley's weight about the pivot.
 """
 
 from __future__ import annotations
@@ -40,7 +50,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .constants import BODY_PULLEY, JIT, KIND_SPEED, KIND_TORQUE
+from .constants import BODY_ARM, BODY_PULLEY, JIT, KIND_SPEED, KIND_SPEED_TORQUE, KIND_TORQUE
 from .profiles import profile_value
 
 __all__ = ["BodyState", "pulley_centres", "wheel_centres", "wheel_angles", "gravity_torque", "body_kinematics", "body_forces", "minv_times",
@@ -89,6 +99,23 @@ def pulley_centres(theta, Pj, ecc):
     return cs
 
 
+@njit(inline="always", **JIT)
+def _arm_centre(arms, a, phi, out):
+    """Centre of the pulley on arm a at the arm angle phi, pivot + L (cos phi, sin phi) [m]."""
+    out[0] = arms.pivot[a, 0] + arms.L[a] * math.cos(phi)
+    out[1] = arms.pivot[a, 1] + arms.L[a] * math.sin(phi)
+
+
+@njit(inline="always", **JIT)
+def arm_torque(arms, a, phi, phid):
+    """Torque of arm a's torsion spring, viscous damper and (regularised) dry friction on the arm
+    at angle phi and rate phid [N m] (counterclockwise positive)."""
+    tq = arms.preload[a] - arms.k[a] * (phi - arms.theta_n[a]) - arms.c[a] * phid
+    if arms.Tf[a] != 0.0:
+        tq -= arms.Tf[a] * math.tanh(phid / arms.w_eps[a])  # branch: arm-friction
+    return tq
+
+
 @njit(**JIT)
 def wheel_centres(model, qb):
     """The centre of every wheel (np, 2) [m] at the body coordinates ``qb``."""
@@ -96,9 +123,11 @@ def wheel_centres(model, qb):
     pul = model.pulleys
     c = np.empty((pul.P.shape[0], 2))
     for b in range(bodies.kind.shape[0]):
+        k = bodies.wheel[b]
         if bodies.kind[b] == BODY_PULLEY:
-            k = bodies.wheel[b]
             _pulley_centre(pul.P, pul.ecc, k, qb[bodies.dof0[b]], c[k])
+        elif bodies.kind[b] == BODY_ARM:
+            _arm_centre(model.arms, bodies.arm[b], qb[bodies.dof0[b] + 1], c[k])
     return c
 
 
@@ -108,8 +137,23 @@ def wheel_angles(model, qb):
     bodies = model.bodies
     out = np.zeros(model.pulleys.P.shape[0])
     for b in range(bodies.kind.shape[0]):
-        if bodies.kind[b] == BODY_PULLEY:
-            out[bodies.wheel[b]] = qb[bodies.dof0[b]]
+        out[bodies.wheel[b]] = qb[bodies.dof0[b]]  # a pulley and an arm's pulley: the first coordinate
+    return out
+
+
+@njit(**JIT)
+def arm_states(model, qb, ub):
+    """Per arm: angle [rad], rate [rad/s], the torque of spring, damper and friction [N m]."""
+    bodies = model.bodies
+    na = model.arms.L.shape[0]
+    out = np.zeros((na, 3))
+    for b in range(bodies.kind.shape[0]):
+        if bodies.kind[b] == BODY_ARM:
+            a = bodies.arm[b]
+            i = bodies.dof0[b] + 1
+            out[a, 0] = qb[i]
+            out[a, 1] = ub[i]
+            out[a, 2] = arm_torque(model.arms, a, qb[i], ub[i])
     return out
 
 
@@ -153,13 +197,37 @@ def body_kinematics(model, t, qb, ub):
     J = np.zeros((nw, 3, nd))
     bias = np.zeros((nw, 3))
     for b in range(nbody):
-        if bodies.kind[b] == BODY_PULLEY:
-            k = bodies.wheel[b]
-            i = bodies.dof0[b]
-            if pul.kind[k] == KIND_SPEED:
-                u[i], alpha_p[i] = profile_value(model.profiles, k, t)  # branch: speed-driven
-            elif pul.kind[k] == KIND_TORQUE:
-                Q_ext[i] = profile_value(model.profiles, k, t)[0]  # branch: torque-driven
+        k = bodies.wheel[b]
+        i = bodies.dof0[b]
+        # the wheel's drive (its first coordinate, for both body types)
+        if pul.kind[k] == KIND_SPEED:
+            u[i], alpha_p[i] = profile_value(model.profiles, k, t)  # branch: speed-driven
+        elif pul.kind[k] == KIND_TORQUE:
+            Q_ext[i] = profile_value(model.profiles, k, t)[0]  # branch: torque-driven
+        elif pul.kind[k] == KIND_SPEED_TORQUE:
+            Q_ext[i] = speed_torque(model, k, u[i])  # branch: speed-torque
+        if bodies.kind[b] == BODY_ARM:
+            a = bodies.arm[b]
+            arms = model.arms
+            phi = qb[i + 1]
+            phid = u[i + 1]
+            L = arms.L[a]
+            cph = math.cos(phi)
+            sph = math.sin(phi)
+            M[b, 0, 0] = pul.J_P[k]
+            M[b, 1, 1] = arms.J[a]
+            _arm_centre(arms, a, phi, c[k])
+            O[k, 0] = c[k, 0]
+            O[k, 1] = c[k, 1]
+            V[k, 0] = -L * phid * sph  # branch: arm-kinematics
+            V[k, 1] = L * phid * cph
+            w[k] = u[i]
+            J[k, 0, 1] = -L * sph
+            J[k, 1, 1] = L * cph
+            J[k, 2, 0] = 1.0
+            bias[k, 0] = -L * phid * phid * cph
+            bias[k, 1] = -L * phid * phid * sph
+        elif bodies.kind[b] == BODY_PULLEY:
             M[b, 0, 0] = pul.J_P[k]
             _pulley_centre(pul.P, pul.ecc, k, qb[i], c[k])
             O[k, 0] = pul.P[k, 0]
@@ -170,8 +238,26 @@ def body_kinematics(model, t, qb, ub):
 
 
 @njit(inline="always", **JIT)
+def speed_torque(model, k, omega):
+    """The speed-dependent torque of pulley k at angular velocity omega [N m]: ``a + b omega``, or
+    the torque-speed table (piecewise linear, constant outside; the profile encoding with omega in
+    place of time)."""
+    pul = model.pulleys
+    if pul.st_table[k]:
+        return profile_value(model.profiles, k, omega)[0]
+    return pul.st_a[k] + pul.st_b[k] * omega
+
+
+@njit(inline="always", **JIT)
+def bearing_torque(pul, k, omega):
+    """Torque of pulley k's bearing damping at angular velocity omega (relative to its mount) [N m]."""
+    return -pul.damping[k] * omega
+
+
+@njit(inline="always", **JIT)
 def body_forces(model, qb, bs):
-    """The generalised forces on the bodies without the belt: applied forces plus weight [N m]."""
+    """The generalised forces on the bodies without the belt: applied forces, weight and bearing
+    damping [N m]."""
     bodies = model.bodies
     pul = model.pulleys
     Q = bs.Q_ext.copy()
@@ -180,6 +266,20 @@ def body_forces(model, qb, bs):
             k = bodies.wheel[b]
             i = bodies.dof0[b]
             Q[i] += _weight_torque(pul.ecc, pul.mass, pul.g, k, qb[i])
+            if pul.damping[k] != 0.0:
+                Q[i] += bearing_torque(pul, k, bs.u[i])  # branch: bearing-damping
+        elif bodies.kind[b] == BODY_ARM:
+            k = bodies.wheel[b]
+            i = bodies.dof0[b]
+            a = bodies.arm[b]
+            phi = qb[i + 1]
+            if pul.damping[k] != 0.0:  # on the rotation of the pulley relative to the arm
+                tb = bearing_torque(pul, k, bs.u[i] - bs.u[i + 1])
+                Q[i] += tb
+                Q[i + 1] -= tb
+            Q[i + 1] += arm_torque(model.arms, a, phi, bs.u[i + 1])
+            L = model.arms.L[a]
+            Q[i + 1] += pul.mass[k] * L * (math.cos(phi) * pul.g[1] - math.sin(phi) * pul.g[0])
     return Q
 
 
@@ -226,6 +326,9 @@ def inverse_inertia(bodies, bs, b, out):
     """The inverse-inertia block of body b, ``M_b^-1`` on its free coordinates (0 rows and columns
     on prescribed ones), into ``out`` (nd, nd)."""
     nd = out.shape[0]
+    if bodies.ndof[b] == 1 and nd == 1:  # one coordinate: 1/M (no work arrays)
+        out[0, 0] = 1.0 / bs.M[b, 0, 0] if bodies.free[b, 0] else 0.0
+        return
     e_ = np.zeros(nd)
     col = np.zeros(nd)
     for e in range(nd):
@@ -248,15 +351,18 @@ def free_accelerations(bodies, bs, Q):
 @njit(inline="always", **JIT)
 def add_generalised_forces(bodies, bs, h, Q):
     """``h += M^-1 Q`` on every body's free coordinates (prescribed ones keep their acceleration)."""
-    nd = bodies.free.shape[1]
-    x = np.empty(nd)
     for b in range(bodies.kind.shape[0]):
         o = bodies.dof0[b]
         n = bodies.ndof[b]
+        if n == 1:  # one coordinate: Q / M (no work array)
+            if bodies.free[b, 0]:
+                h[o] += Q[o] / bs.M[b, 0, 0]  # branch: free-body-force
+            continue
+        x = np.empty(n)
         minv_times(bodies, bs, b, Q[o:o + n], x)
         for d in range(n):
             if bodies.free[b, d]:
-                h[o + d] += x[d]  # branch: free-body-force
+                h[o + d] += x[d]
 
 
 @njit(**JIT)
@@ -266,24 +372,42 @@ def wheel_torques(model, Q):
     bodies = model.bodies
     out = np.zeros(model.pulleys.P.shape[0])
     for b in range(bodies.kind.shape[0]):
-        if bodies.kind[b] == BODY_PULLEY:
-            out[bodies.wheel[b]] = Q[bodies.dof0[b]]
+        out[bodies.wheel[b]] = Q[bodies.dof0[b]]  # a pulley and an arm's pulley: the first coordinate
     return out
 
 
 @njit(**JIT)
-def joint_torques(model, qb, alpha_p, Q_ext, Q_belt):
-    """The torque each pulley's joint carries: the applied torque where free; where speed-driven
-    the joint torque that realises the prescribed motion, J_P alpha - belt torque - weight torque."""
+def bearing_torques(model, bs):
+    """The bearing-damping torque on every wheel [N m] (what the bearing passes to the mount)."""
     bodies = model.bodies
     pul = model.pulleys
     out = np.zeros(pul.P.shape[0])
     for b in range(bodies.kind.shape[0]):
+        k = bodies.wheel[b]
+        i = bodies.dof0[b]
         if bodies.kind[b] == BODY_PULLEY:
-            k = bodies.wheel[b]
-            i = bodies.dof0[b]
-            if bodies.free[b, 0]:
-                out[k] = Q_ext[i]
-            else:
-                out[k] = pul.J_P[k] * alpha_p[i] - Q_belt[i] - _weight_torque(pul.ecc, pul.mass, pul.g, k, qb[i])
+            out[k] = bearing_torque(pul, k, bs.u[i])
+        elif bodies.kind[b] == BODY_ARM:
+            out[k] = bearing_torque(pul, k, bs.u[i] - bs.u[i + 1])
+    return out
+
+
+@njit(**JIT)
+def joint_torques(model, qb, bs, Q_belt):
+    """The torque each pulley's joint carries: the applied torque where free (a profile or the
+    speed-dependent torque; the bearing damping apart); where speed-driven the joint torque that
+    realises the prescribed motion, J_P alpha - belt torque - weight torque - bearing torque."""
+    bodies = model.bodies
+    pul = model.pulleys
+    out = np.zeros(pul.P.shape[0])
+    for b in range(bodies.kind.shape[0]):
+        k = bodies.wheel[b]
+        i = bodies.dof0[b]
+        if bodies.free[b, 0]:
+            out[k] = bs.Q_ext[i]
+        elif bodies.kind[b] == BODY_PULLEY:
+            out[k] = (pul.J_P[k] * bs.alpha_p[i] - Q_belt[i] - _weight_torque(pul.ecc, pul.mass, pul.g, k, qb[i])
+                      - bearing_torque(pul, k, bs.u[i]))
+        elif bodies.kind[b] == BODY_ARM:  # a speed-driven pulley on an arm
+            out[k] = pul.J_P[k] * bs.alpha_p[i] - Q_belt[i] - bearing_torque(pul, k, bs.u[i] - bs.u[i + 1])
     return out

@@ -13,8 +13,8 @@ from ..element import element_data, expand, shape, shape_dx
 from ..model import Drive
 from ..profiles import final_value
 from .belt import skyline_cholesky, skyline_envelope
-from .constants import BODY_PULLEY, CHECK_TOL, DRIVE_KINDS, KIND_SPEED, VELOCITY_TOL_FRACTION
-from .model import BeltModel, BodyModel, ContactModel, Layout, Model, PulleyModel, new_data
+from .constants import ARM_FRICTION_SPEED, BODY_ARM, BODY_PULLEY, CHECK_TOL, DRIVE_KINDS, KIND_SPEED, VELOCITY_TOL_FRACTION
+from .model import ArmModel, BeltModel, BodyModel, ContactModel, Layout, Model, PulleyModel, new_data
 from .profiles import encode, profile_value
 from .system import ContactPoints, System
 
@@ -23,15 +23,18 @@ __all__ = ["build", "belt_path_of", "natural_length_of", "contact_points", "cont
 
 
 def belt_path_of(drive: Drive) -> geometry.BeltPath:
-    """The belt's initial path: a ring, or the tangent path around the route's pulleys."""
+    """The belt's initial path: a ring, or the tangent path of the belt's centreline around the
+    route's pulleys (radius ``radius_m + belt.thickness_m / 2``, back wraps on crossed tangents)."""
     if not drive.pulleys:
         ring = drive.belt.ring
         return geometry.ring_path(ring.center_m, ring.radius_m)
     from ..model import _geom_centre
 
     route = drive.route
-    return geometry.belt_path([_geom_centre(p) for p in route], [p.radius_m for p in route],
-                              names=[p.name for p in route])
+    half = 0.5 * drive.belt.thickness_m
+    sides = [p.side for p in route]
+    return geometry.belt_path([_geom_centre(p) for p in route], [p.radius_m + half for p in route],
+                              names=[p.name for p in route], sides=sides if min(sides) < 0 else None)
 
 
 def natural_length_of(drive: Drive, path: geometry.BeltPath) -> float:
@@ -64,27 +67,76 @@ def _pulleys(drive: Drive, g: np.ndarray) -> PulleyModel:
     ecc = np.array([p.eccentricity_m for p in ps], dtype=float).reshape(-1, 2)
     mass = np.array([p.mass_kg for p in ps], dtype=float)
     kind = np.array([DRIVE_KINDS[p.drive.kind] for p in ps], dtype=np.int64)
+    half = 0.5 * drive.belt.thickness_m
+    st = [p.drive for p in ps]
     return PulleyModel(
         P=np.ascontiguousarray(np.array([p.center_m for p in ps], dtype=float).reshape(-1, 2)),
         ecc=np.ascontiguousarray(ecc),
-        radius=np.array([p.radius_m for p in ps], dtype=float),
+        radius=np.array([p.radius_m + half for p in ps], dtype=float),
         mass=mass,
         J_P=np.array([p.inertia_kg_m2 for p in ps], dtype=float) + mass * np.sum(ecc**2, axis=1),
         kind=kind,
         free=np.ascontiguousarray(kind != KIND_SPEED),
-        mu=np.array([p.mu_sliding for p in ps], dtype=float),
-        mu0=np.array([p.mu_static for p in ps], dtype=float),
+        mu=np.array([p.mu_sliding * p.wedge_factor for p in ps], dtype=float),
+        mu0=np.array([p.mu_static * p.wedge_factor for p in ps], dtype=float),
         g=g,
+        damping=np.array([p.bearing_damping_N_m_s for p in ps], dtype=float),
+        st_a=np.array([d.torque_Nm or 0.0 for d in st], dtype=float),
+        st_b=np.array([d.torque_per_speed_N_m_s or 0.0 for d in st], dtype=float),
+        st_table=np.array([d.table_speed_rad_s is not None for d in st], dtype=np.bool_),
+        side=np.array([p.side for p in ps], dtype=np.int64),
     )
 
 
-def bodies_of(pul: PulleyModel) -> BodyModel:
-    """The bodies of a drive and their coordinates: one pulley body (one coordinate, its angle;
-    free unless speed-driven) per pulley, in the order of the pulleys."""
+def _profiles(drive: Drive):
+    """Each pulley's profile; a speed-dependent torque table as a profile over the speed."""
+    from ..model import Table
+
+    out = []
+    for p in drive.pulleys:
+        d = p.drive
+        if d.kind == "speed_torque" and d.table_speed_rad_s is not None:
+            out.append(Table(type="table", time_s=list(d.table_speed_rad_s), value=list(d.table_torque_Nm)))
+        else:
+            out.append(d.profile)
+    return encode(out)
+
+
+def bodies_of(pul: PulleyModel, arm_of=None) -> BodyModel:
+    """The bodies of a drive and their coordinates, one body per pulley in the order of the
+    pulleys: a pulley body (one coordinate, its angle; free unless speed-driven), or, where
+    ``arm_of[k] >= 0`` (the index of its tensioner arm), an arm body (the pulley's angle, then the
+    arm angle, which is free)."""
     npul = pul.P.shape[0]
-    return BodyModel(kind=np.full(npul, BODY_PULLEY, dtype=np.int64), dof0=np.arange(npul, dtype=np.int64),
-                     ndof=np.ones(npul, dtype=np.int64), free=np.ascontiguousarray(pul.free.reshape(npul, 1)),
-                     wheel=np.arange(npul, dtype=np.int64), wheel_body=np.arange(npul, dtype=np.int64))
+    arm = np.full(npul, -1, dtype=np.int64) if arm_of is None else np.asarray(arm_of, dtype=np.int64)
+    ndof = np.where(arm >= 0, 2, 1).astype(np.int64)
+    nd = int(ndof.max()) if npul else 1
+    free = np.zeros((npul, nd), dtype=np.bool_)
+    free[:, 0] = pul.free
+    if nd > 1:
+        free[arm >= 0, 1] = True
+    dof0 = np.concatenate([[0], np.cumsum(ndof)[:-1]]).astype(np.int64) if npul else np.zeros(0, dtype=np.int64)
+    return BodyModel(kind=np.where(arm >= 0, BODY_ARM, BODY_PULLEY).astype(np.int64), dof0=dof0, ndof=ndof,
+                     free=free, wheel=np.arange(npul, dtype=np.int64), wheel_body=np.arange(npul, dtype=np.int64),
+                     arm=arm)
+
+
+def arms_of(drive: Drive, step_s: float) -> ArmModel:
+    """The tensioner arms of ``drive`` (in the order of their pulleys).  The dry friction is
+    regularised with w_eps = max(ARM_FRICTION_SPEED, 4 T_f h / J): the friction's rate
+    T_f / w_eps then stays below J / (4 h), inside RK4's stability region at the step h."""
+    ps = [p for p in drive.pulleys if p.tensioner is not None]
+    rows = []
+    for p in ps:
+        t = p.tensioner
+        L = float(np.hypot(p.center_m[0] - t.pivot_m[0], p.center_m[1] - t.pivot_m[1]))
+        J = t.arm_inertia_kg_m2 + p.mass_kg * L * L
+        rows.append((t.pivot_m, L, J, t.spring_stiffness_N_m_rad, t.preload_Nm, p.arm_angle_nominal_rad,
+                     t.damping_N_m_s, t.friction_torque_Nm,
+                     max(ARM_FRICTION_SPEED, 4.0 * t.friction_torque_Nm * step_s / J)))
+    col = lambda i: np.array([r[i] for r in rows], dtype=float)
+    return ArmModel(pivot=np.array([r[0] for r in rows], dtype=float).reshape(-1, 2), L=col(1), J=col(2),
+                    k=col(3), preload=col(4), theta_n=col(5), c=col(6), Tf=col(7), w_eps=col(8))
 
 
 def _velocity_tolerances(drive: Drive, path, natural_length: float, pul: PulleyModel) -> tuple[float, float]:
@@ -157,8 +209,18 @@ def build(drive: Drive) -> System:
         When the belt cannot be wrapped around the pulleys.
     """
     b = drive.belt
-    path = belt_path_of(drive)
-    L0 = natural_length_of(drive, path)
+    rest = None
+    if any(p.tensioner is not None for p in drive.pulleys):
+        # the static equilibrium of belt and arm at rest (computed): the path at the arm angle
+        # where the spring balances the belt's uniform tension, and the natural length
+        from ..layout_steady import rest_state
+
+        rest = rest_state(drive)
+        path = rest.path
+        L0 = rest.natural_length_m
+    else:
+        path = belt_path_of(drive)
+        L0 = natural_length_of(drive, path)
     n = b.elements
     el = element_data(L0 / n, b.density_kg_m3, b.youngs_modulus_Pa, b.damping_Pa_s, b.area_m2, b.inertia_m4,
                       reduced_axial=b.reduced_axial_integration)
@@ -177,16 +239,28 @@ def build(drive: Drive) -> System:
     pul = _pulleys(drive, g)
     npul = len(drive.pulleys)
     contact, points = contact_model(drive, mesh, path, pul, enabled=bool(drive.contact.enabled and npul > 0))
-    profiles = encode([p.drive.profile for p in drive.pulleys])
-    bodies = bodies_of(pul)
+    profiles = _profiles(drive)
+    arm_of = np.cumsum([p.tensioner is not None for p in drive.pulleys]) - 1
+    arm_of = np.where([p.tensioner is not None for p in drive.pulleys], arm_of, -1) if npul else arm_of
+    bodies = bodies_of(pul, arm_of)
+    arms = arms_of(drive, drive.solver.step_s)
     layout = Layout(nq=mesh.nq, nb=int(bodies.ndof.sum()))
-    model = Model(layout=layout, belt=belt, pulleys=pul, bodies=bodies, contact=contact, profiles=profiles)
-    # initial state: the belt laid on its path, the pulleys at their initial angles and speeds
+    model = Model(layout=layout, belt=belt, pulleys=pul, bodies=bodies, arms=arms, contact=contact,
+                  profiles=profiles)
+    # initial state: the belt laid on its path, the pulleys at their initial angles and speeds, a
+    # tensioner arm at rest at its equilibrium angle
     nodes, nodes_dot = geometry.place_belt(path, n, L0, speed=b.initial_speed_m_s)
     theta0 = np.array([p.initial_angle_rad for p in drive.pulleys], dtype=float)
     omega0 = np.array([profile_value(profiles, k, 0.0)[0] if pul.kind[k] == KIND_SPEED else 0.0
                        for k in range(npul)])
-    y0 = np.concatenate([nodes.ravel(), nodes_dot.ravel(), theta0, omega0])
+    qb0, ub0 = [], []
+    for k in range(npul):
+        qb0.append(theta0[k])
+        ub0.append(omega0[k])
+        if arm_of[k] >= 0:
+            qb0.append(rest.arm_angle_rad)
+            ub0.append(0.0)
+    y0 = np.concatenate([nodes.ravel(), nodes_dot.ravel(), np.array(qb0, dtype=float), np.array(ub0, dtype=float)])
     index = {p.name: k for k, p in enumerate(drive.pulleys)}
     return System(drive=drive, model=model, data=new_data(points.n), y0=y0, element=el, mesh=mesh, path=path,
                   route=[index[p.name] for p in drive.route], names=[p.name for p in drive.pulleys],

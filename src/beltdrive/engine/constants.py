@@ -33,12 +33,19 @@ STATUS_LCP_FAILED = int(Status.LCP_FAILED)
 STATUS_DIVERGED = int(Status.DIVERGED)
 
 # --------------------------------------------------------------------------- pulley drives
-KIND_FREE, KIND_TORQUE, KIND_SPEED = 0, 1, 2
-DRIVE_KINDS = {"free": KIND_FREE, "torque": KIND_TORQUE, "speed": KIND_SPEED}
+KIND_FREE, KIND_TORQUE, KIND_SPEED, KIND_SPEED_TORQUE = 0, 1, 2, 3
+DRIVE_KINDS = {"free": KIND_FREE, "torque": KIND_TORQUE, "speed": KIND_SPEED, "speed_torque": KIND_SPEED_TORQUE}
 
 # --------------------------------------------------------------------------- body types (engine/bodies.py)
 #: a pulley on a revolute joint to ground (one coordinate: its angle)
 BODY_PULLEY = 0
+#: a pulley on a tensioner arm pivoting about a fixed point (two coordinates: the pulley's angle,
+#: the arm's angle)
+BODY_ARM = 1
+#: the dry friction torque of a tensioner arm is regularised, T_f tanh(theta_dot / w_eps), with
+#: w_eps the larger of this speed [rad/s] and the speed below which the explicit step would be
+#: unstable (4 T_f h / J_arm, see :func:`beltdrive.engine.build.arms_of`)
+ARM_FRICTION_SPEED = 1e-3
 
 # --------------------------------------------------------------------------- profiles
 PROFILE_CONSTANT, PROFILE_RAMP, PROFILE_RAMP_HARMONIC, PROFILE_TABLE = 0, 1, 2, 3

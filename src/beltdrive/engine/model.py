@@ -23,7 +23,7 @@ from numba import njit
 
 from .constants import JIT, LCP_CACHE_SLOTS, N_COUNTERS
 
-__all__ = ["Layout", "BeltModel", "PulleyModel", "BodyModel", "ContactModel", "ProfileTable", "Model", "Data", "new_data",
+__all__ = ["Layout", "BeltModel", "PulleyModel", "BodyModel", "ArmModel", "ContactModel", "ProfileTable", "Model", "Data", "new_data",
            "belt_positions", "belt_rates", "body_coordinates", "body_rates"]
 
 
@@ -97,10 +97,15 @@ class BeltModel(NamedTuple):
 
 class PulleyModel(NamedTuple):
     """Rigid pulleys on revolute joints (Section 2): joint ``P`` (np, 2) [m], eccentricity ``ecc``
-    (np, 2) in the pulley frame [m], ``radius`` [m], ``mass`` [kg], inertia about P ``J_P``
-    [kg m^2]; ``kind`` (KIND_*), ``free`` (not speed-driven: the pulley's degree of freedom is
-    integrated and its inverse inertia enters the contact problem); friction ``mu``, ``mu0``;
-    ``g`` the gravity vector [m/s^2]."""
+    (np, 2) in the pulley frame [m], ``radius`` [m] the radius of the belt's centreline on the
+    pulley (``radius_m + belt.thickness_m / 2``: where the contact acts), ``mass`` [kg], inertia
+    about P ``J_P`` [kg m^2]; ``kind`` (KIND_*), ``free`` (not speed-driven: the pulley's degree of
+    freedom is integrated and its inverse inertia enters the contact problem); friction ``mu``,
+    ``mu0`` (times the wedge factor 1/sin(beta/2) of a grooved pulley); ``g`` the gravity vector
+    [m/s^2]; ``damping`` the bearing damping [N m s] (torque ``-damping omega``); a speed-dependent
+    torque (KIND_SPEED_TORQUE): ``st_a + st_b omega`` [N m], or, where ``st_table``, the pulley's
+    profile of the :class:`ProfileTable` read with omega [rad/s] in place of time (a torque-speed
+    table); ``side`` +1 inner wrap, -1 back wrap."""
 
     P: np.ndarray
     ecc: np.ndarray
@@ -112,6 +117,11 @@ class PulleyModel(NamedTuple):
     mu: np.ndarray
     mu0: np.ndarray
     g: np.ndarray
+    damping: np.ndarray
+    st_a: np.ndarray
+    st_b: np.ndarray
+    st_table: np.ndarray
+    side: np.ndarray
 
 
 class BodyModel(NamedTuple):
@@ -127,6 +137,25 @@ class BodyModel(NamedTuple):
     free: np.ndarray
     wheel: np.ndarray
     wheel_body: np.ndarray
+    arm: np.ndarray
+
+
+class ArmModel(NamedTuple):
+    """Tensioner arms (bodies of type BODY_ARM; ``BodyModel.arm`` indexes them): pivot (na, 2)
+    [m], arm length ``L`` [m], inertia about the pivot ``J`` with the pulley's mass,
+    ``arm_inertia_kg_m2 + m L^2`` [kg m^2], spring stiffness ``k`` [N m/rad], ``preload`` [N m] at
+    the nominal angle ``theta_n`` [rad], viscous damping ``c`` [N m s], dry friction torque ``Tf``
+    [N m] regularised with the speed ``w_eps`` [rad/s]."""
+
+    pivot: np.ndarray
+    L: np.ndarray
+    J: np.ndarray
+    k: np.ndarray
+    preload: np.ndarray
+    theta_n: np.ndarray
+    c: np.ndarray
+    Tf: np.ndarray
+    w_eps: np.ndarray
 
 
 class ContactModel(NamedTuple):
@@ -183,6 +212,7 @@ class Model(NamedTuple):
     belt: BeltModel
     pulleys: PulleyModel
     bodies: BodyModel
+    arms: ArmModel
     contact: ContactModel
     profiles: ProfileTable
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import joint_torques, wheel_angles, wheel_torques
+from .bodies import arm_states, bearing_torques, joint_torques, wheel_angles, wheel_torques
 from .constants import KIND_SPEED, STATUS_OK
 from .rhs import evaluate
 from .system import System
@@ -32,6 +32,7 @@ RECORD_VARIABLES = {
     "omega_rad_s": (("time", "pulley"), "rad s-1", "pulley angular velocity"),
     "drive_torque_Nm": (("time", "pulley"), "N m", "applied or joint torque"),
     "belt_torque_Nm": (("time", "pulley"), "N m", "torque exerted by the belt"),
+    "bearing_torque_Nm": (("time", "pulley"), "N m", "torque of the bearing damping on the pulley"),
     "axial_force_N": (("time", "bp"), "N", "true axial force of the belt"),
     "kinetic_energy_J": (("time",), "J", "belt kinetic energy"),
     "strain_energy_J": (("time",), "J", "belt strain energy"),
@@ -50,15 +51,41 @@ CONTACT_VARIABLES = {
     "gT_dot_m_s": (("time", "cp"), "m s-1", "belt velocity relative to the pulley (tangential_reference point)"),
     "gN_m": (("time", "cp"), "m", "normal gap (negative: penetration)"),
     "span_tension_N": (("time", "span"), "N", "axial force at the middle of each free span"),
+    "hub_load_N": (("time", "pulley"), "N", "magnitude of the force of the belt on the pulley (hub load)"),
+    "hub_load_x_N": (("time", "pulley"), "N", "x component of the force of the belt on the pulley"),
+    "hub_load_y_N": (("time", "pulley"), "N", "y component of the force of the belt on the pulley"),
+    "slip_ratio": (("time", "pulley"), "1",
+                   "1 - |omega| R / (|omega_d| R_d): surface speed behind that of the speed-driven pulley d"),
 }
 
 
+#: recorded variables of a drive with tensioner arms
+ARM_VARIABLES = {
+    "arm_angle_rad": (("time", "tensioner"), "rad", "tensioner arm angle (polar angle of the pulley centre about the pivot)"),
+    "arm_rate_rad_s": (("time", "tensioner"), "rad s-1", "tensioner arm angular velocity"),
+    "arm_torque_Nm": (("time", "tensioner"), "N m", "torque of the arm's spring, damper and dry friction on the arm"),
+    "arm_belt_moment_Nm": (("time", "tensioner"), "N m",
+                           "moment of the belt's force on the pulley about the arm's pivot"),
+}
+
+
+def _tensioners(system: System) -> list[str]:
+    """The names of the pulleys on tensioner arms (none for the oracle's view)."""
+    bodies = getattr(system.model, "bodies", None)
+    return [] if bodies is None else [system.names[k] for k in np.flatnonzero(bodies.arm >= 0)]
+
+
 def record_layout(system: System) -> dict:
-    """Extra coordinates and variables of the results file for ``system``'s contact."""
-    if not system.has_contact:
-        return {}
-    return {"coords": {"cp": ("cp", np.arange(system.points.n)), "span": ("span", np.arange(len(system.route)))},
-            "vars": dict(CONTACT_VARIABLES)}
+    """Extra coordinates and variables of the results file for ``system``'s contact and arms."""
+    out = {"coords": {}, "vars": {}}
+    if system.has_contact:
+        out["coords"].update({"cp": ("cp", np.arange(system.points.n)), "span": ("span", np.arange(len(system.route)))})
+        out["vars"].update(CONTACT_VARIABLES)
+    names = _tensioners(system)
+    if names:
+        out["coords"]["tensioner"] = ("tensioner", np.array(names, dtype=object))
+        out["vars"].update(ARM_VARIABLES)
+    return out
 
 
 def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
@@ -75,16 +102,24 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
     rec = {
         "theta_rad": wheel_angles(model, qb),
         "omega_rad_s": bs.w.copy(),
-        "drive_torque_Nm": joint_torques(model, qb, bs.alpha_p, bs.Q_ext, ev.Q_belt),
+        "drive_torque_Nm": joint_torques(model, qb, bs, ev.Q_belt),
         "belt_torque_Nm": wheel_torques(model, ev.Q_belt),
+        "bearing_torque_Nm": bearing_torques(model, bs),
         "axial_force_N": system.element.axial_force(E, Ed, bp_xi).ravel(),
         "kinetic_energy_J": system.mesh.kinetic_energy(pd),
         "strain_energy_J": system.mesh.strain_energy(p),
     }
     if record_nodes:
         rec["nodes"] = system.mesh.nodes(p)
+    if _tensioners(system):
+        arm = arm_states(model, qb, bs.u)
+        bodies = model.bodies
+        rec.update({"arm_angle_rad": arm[:, 0], "arm_rate_rad_s": arm[:, 1], "arm_torque_Nm": arm[:, 2],
+                    "arm_belt_moment_Nm": np.array([ev.Q_belt[bodies.dof0[b] + 1]
+                                                    for b in np.flatnonzero(bodies.arm >= 0)])})
     if system.has_contact:
         rec.update(_contact_record(system, E, Ed, ev, ev.bodies.c, system.centres0))
+        rec["slip_ratio"] = slip_ratios(system, bs.w)
     return rec
 
 
@@ -144,7 +179,33 @@ def _contact_record(system: System, E, Ed, ev, c_now, c_0) -> dict:
         "gT_dot_m_s": gT,
         "gN_m": kin.g_all.copy(),
         "span_tension_N": span_tensions(system, E, Ed, c_now, c_0),
+        **hub_loads(system, kin, lN, lT),
     }
+
+
+def hub_loads(system: System, kin, lN, lT) -> dict:
+    """The force of the belt on every pulley [N]: minus the sum of the contact forces
+    ``lambda_N m + lambda_T t`` its points exert on the belt (NaN where the LCP failed)."""
+    npul = len(system.names)
+    F = np.zeros((npul, 2))
+    if len(kin.idx):
+        f = kin.m * lN[kin.idx, None] + kin.t * lT[kin.idx, None]
+        np.add.at(F, kin.pulley, -f)
+    return {"hub_load_N": np.hypot(F[:, 0], F[:, 1]), "hub_load_x_N": F[:, 0], "hub_load_y_N": F[:, 1]}
+
+
+def slip_ratios(system: System, omega) -> np.ndarray:
+    """``1 - |omega_k| R_k / (|omega_d| R_d)`` of every pulley against the speed-driven pulley d
+    (R the centreline radius): the fraction by which its surface speed lags the driver's (0 for the
+    driver, creep > 0 on driven pulleys); NaN without exactly one speed-driven pulley or at rest."""
+    pul = system.model.pulleys
+    drv = np.flatnonzero(pul.kind == KIND_SPEED)
+    out = np.full(len(system.names), np.nan)
+    if len(drv) == 1:
+        vd = abs(omega[drv[0]]) * pul.radius[drv[0]]
+        if vd > 0:
+            out[:] = 1.0 - np.abs(omega) * pul.radius / vd
+    return out
 
 
 def _wrap_angle(system: System, kin) -> np.ndarray:
@@ -158,8 +219,9 @@ def _wrap_angle(system: System, kin) -> np.ndarray:
         if a.pulley >= 0:
             start[system.route[a.pulley]] = a.angle_start
             wrap[system.route[a.pulley]] = a.wrap
+    side = system.model.pulleys.side[kin.pulley]  # back wraps run clockwise
     phi = np.arctan2(kin.m[:, 1], kin.m[:, 0])
-    ang = (phi - start[kin.pulley]) % (2 * np.pi)
+    ang = (side * (phi - start[kin.pulley])) % (2 * np.pi)
     w = wrap[kin.pulley]
     return np.where(ang > 0.5 * (w + 2 * np.pi), ang - 2 * np.pi, ang)
 
@@ -181,8 +243,29 @@ def span_tensions(system: System, E, Ed, c_now, c_0) -> np.ndarray:
     return out
 
 
+def pulley_means(system: System, rec, window) -> dict:
+    """Per pulley, the window means of summary.json's ``pulleys.NAME``: ``belt_torque_mean_Nm``,
+    ``bearing_torque_mean_Nm``, ``hub_load_mean_N`` (of the magnitude), ``hub_load_vector_mean_N``
+    ([x, y]) and ``slip_ratio_mean`` (None where not recorded)."""
+    keys = {"belt_torque_mean_Nm": "belt_torque_Nm", "bearing_torque_mean_Nm": "bearing_torque_Nm",
+            "hub_load_mean_N": "hub_load_N", "slip_ratio_mean": "slip_ratio"}
+    means = {k: rec.window_mean(v, window) for k, v in keys.items()}
+    hx = rec.window_mean("hub_load_x_N", window)
+    hy = rec.window_mean("hub_load_y_N", window)
+    out = {}
+    for i, name in enumerate(system.names):
+        d = {}
+        for k, m in means.items():
+            d[k] = float(m[i]) if m is not None and np.isfinite(m[i]) else None
+        d["hub_load_vector_mean_N"] = [float(hx[i]), float(hy[i])] if hx is not None else None
+        out[name] = d
+    return out
+
+
 def contact_summary(system: System, rec, window) -> dict:
-    """Keys added to summary.json: spans, contact counters, speed loss of two-pulley drives."""
+    """Keys added to summary.json: spans, contact counters, speed loss of two-pulley drives, and
+    per pulley (``pulleys``: merged into summary.json's ``pulleys.NAME``) the means of
+    :func:`pulley_means`."""
     names = system.names
     route = system.route
     span_mean = rec.window_mean("span_tension_N", window)
@@ -190,7 +273,14 @@ def contact_summary(system: System, rec, window) -> dict:
     for i, span in enumerate(system.path.spans):
         spans.append({"from": names[route[span.from_pulley]], "to": names[route[span.to_pulley]],
                       "tension_mean_N": float(span_mean[i]) if span_mean is not None else None})
-    out = {"spans": spans, "contact": system.contact_counters()}
+    out = {"spans": spans, "contact": system.contact_counters(), "pulleys": pulley_means(system, rec, window)}
+    arm_names = _tensioners(system)
+    if arm_names:
+        keys = {"arm_angle_mean_rad": "arm_angle_rad", "arm_torque_mean_Nm": "arm_torque_Nm",
+                "arm_belt_moment_mean_Nm": "arm_belt_moment_Nm"}
+        means = {k: rec.window_mean(v, window) for k, v in keys.items()}
+        out["tensioners"] = {name: {k: (float(m[i]) if m is not None else None) for k, m in means.items()}
+                             for i, name in enumerate(arm_names)}
     pul = system.model.pulleys
     if len(names) == 2:
         drv = [k for k in range(2) if pul.kind[k] == KIND_SPEED]

@@ -423,7 +423,8 @@ class ContactModel:
 
         from ..engine.output import _contact_record
 
-        ev = NS(status=0, kin=NS(idx=st.idx, pulley=st.pulley, gT_dot=st.gT_dot, m=st.m, active=active, g_all=g_all),
+        ev = NS(status=0, kin=NS(idx=st.idx, pulley=st.pulley, gT_dot=st.gT_dot, m=st.m, t=st.t, active=active,
+                                 g_all=g_all),
                 forces=NS(sets=sets, lamN=lamN, lamT=lamT))
         from ..engine.bodies import pulley_centres
 
@@ -444,13 +445,14 @@ class ContactModel:
                   theta0=np.ascontiguousarray(pul.theta0, dtype=float), contact_counters=lambda: dict(self.counters),
                   model=NS(pulleys=NS(P=np.ascontiguousarray(pul.P, dtype=float),
                                       ecc=np.ascontiguousarray(pul.ecc, dtype=float), kind=pul.kind,
-                                      radius=pul.radius)))
+                                      radius=pul.radius, side=np.ones(len(pul.radius), dtype=np.int64))))
 
     def summary(self, rec, window) -> dict:
         """Keys added to summary.json (:func:`beltdrive.engine.output.contact_summary`)."""
         from ..engine.output import contact_summary
 
         out = contact_summary(self._output_view(), rec, window)
+        out.pop("pulleys")  # the engine's per-pulley means; the oracle's summary keeps its own
         out["contact"] = {k: (float(v) if isinstance(v, float) else int(v)) for k, v in self.counters.items()}
         return out
 

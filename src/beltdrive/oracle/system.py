@@ -195,7 +195,12 @@ class CompiledSystem:
         }
         if record_nodes:
             rec["nodes"] = self.mesh.nodes(q)
+        rec["bearing_torque_Nm"] = np.zeros(len(theta))  # the oracle's pulleys have no bearing damping
         rec.update(info.get("record", {}))
+        if self.contact is not None:
+            from ..engine.output import slip_ratios
+
+            rec["slip_ratio"] = slip_ratios(self.contact._output_view(), info["omega"])
         return rec
 
     def energy(self, y: np.ndarray) -> dict:
