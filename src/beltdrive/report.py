@@ -220,7 +220,8 @@ def format_report(rep: dict) -> str:
         row("  same, small-strain (1+eps_s)/(1+eps_t)", rep["speed_loss_creep_small_strain_rad_s"], "rad/s")
     row("max penetration", rep["max_penetration_m"], "m")
     c = rep.get("contact") or {}
-    for key in ("lcp_solves", "lcp_failures", "lcp_retries", "lemke_calls", "max_lcp_size", "max_lcp_residual"):
+    for key in ("lcp_solves", "lcp_failures", "lcp_retries", "lcp_regularised", "lemke_calls", "max_lcp_size",
+                "max_lcp_residual"):
         if key in c:
             row(key, c[key])
     perf = rep["performance"]

@@ -75,17 +75,24 @@ SMALL_SOLVE_MAX = 12
 LCP_CACHE_SLOTS = 4
 #: bit mask that clears the sign bit of a float64
 ABS_MASK = np.uint64(0x7FFFFFFFFFFFFFFF)
+#: diagonal regularisations of the mechanical block (its unit diagonal, in the scaled LCP) tried in
+#: turn when Lemke's algorithm fails on the exact LCP (both covering vectors).  The full-stick LCP
+#: of a long wrapped stretch is numerically singular (near-redundant rows: C1 cubic elements
+#: constrained at two points each plus the wrap-edge points, condition ~1e16), and Lemke breaks
+#: down on it.  Each is at most CHECK_TOL / 10, so a solution of the regularised LCP is a
+#: solution of the exact one within CHECK_TOL; it is accepted only if it passes that check.
+LCP_REGULARISATION = (1e-9, 1e-8)
 #: Lemke outcomes
 LEMKE_SOLVED, LEMKE_TRIVIAL, LEMKE_RAY, LEMKE_MAX_ITERATIONS, LEMKE_CHECK_FAILED = 0, 1, 2, 3, 4
 LEMKE_STATUS_NAMES = ("solved", "trivial", "ray termination", "iteration limit", "check failed")
 
 # --------------------------------------------------------------------------- counters (Data.counters)
 C_RHS, C_LCP_SOLVES, C_MAX_LCP_SIZE, C_MAX_LCP_RESIDUAL, C_MAX_PENETRATION, C_LEMKE_CALLS, C_LCP_RETRIES, \
-    C_LCP_FAILURES, C_FAILED_SIZE, C_FAILED_STATUS = range(10)
-N_COUNTERS = 10
+    C_LCP_FAILURES, C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_REGULARISED = range(11)
+N_COUNTERS = 11
 #: the counters of summary.json ("contact"), with their slots
 CONTACT_COUNTERS = {"lcp_solves": C_LCP_SOLVES, "lcp_failures": C_LCP_FAILURES, "lcp_retries": C_LCP_RETRIES,
-                    "lemke_calls": C_LEMKE_CALLS, "max_lcp_size": C_MAX_LCP_SIZE,
+                    "lcp_regularised": C_LCP_REGULARISED, "lemke_calls": C_LEMKE_CALLS, "max_lcp_size": C_MAX_LCP_SIZE,
                     "max_lcp_residual": C_MAX_LCP_RESIDUAL, "max_penetration_m": C_MAX_PENETRATION}
 #: the counters that hold a maximum (floats in summary.json); the others are counts
 FLOAT_COUNTERS = ("max_lcp_residual", "max_penetration_m")

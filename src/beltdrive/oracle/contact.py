@@ -69,9 +69,10 @@ import scipy.linalg as sla
 
 from ..element import expand, shape, shape_dx
 from ..engine.build import _velocity_tolerances, contact_points, model_step_of
-from ..engine.constants import CHECK_TOL, EDGE_GAP_FRACTION, SET_IMPACT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
+from ..engine.constants import CHECK_TOL, EDGE_GAP_FRACTION, LCP_REGULARISATION, SET_IMPACT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from ..engine.integrate import SimulationError
-from .lcp import lemke
+from .lcp import _finish as lcp_finish
+from .lcp import _result, lemke
 
 __all__ = ["ContactModel", "ContactFailure", "SET_OPEN", "SET_IMPACT", "SET_SLIDING", "SET_STICKING"]
 
@@ -187,7 +188,7 @@ class ContactModel:
         return model_step_of(self.system.drive)
 
     def reset_counters(self) -> None:
-        self.counters = {"lcp_solves": 0, "lcp_failures": 0, "lcp_retries": 0, "lemke_calls": 0, "max_lcp_size": 0, "max_lcp_residual": 0.0,
+        self.counters = {"lcp_solves": 0, "lcp_failures": 0, "lcp_retries": 0, "lcp_regularised": 0, "lemke_calls": 0, "max_lcp_size": 0, "max_lcp_residual": 0.0,
                          "max_penetration_m": 0.0}
 
     # ------------------------------------------------------------ kinematics
@@ -402,6 +403,21 @@ class ContactModel:
             # Retry with another covering vector (it changes the pivot path, not the solution set).
             self.counters["lcp_retries"] += 1
             res = lemke(As, bs, covering=1.0 + np.abs(bs) / max(1.0, np.abs(bs).max()), check_tol=self.check_tol)
+        if not res.ok:
+            # Near-redundant rows (a long stretch sticking: the Delassus matrix singular to
+            # round-off): Lemke on As + eps I over the mechanical block, each eps of
+            # LCP_REGULARISATION in turn; a solution counts only if it solves the exact LCP.
+            nr = nN + nH
+            for eps in LCP_REGULARISATION:
+                Ar = As.copy()
+                Ar[np.arange(nr), np.arange(nr)] += eps
+                reg = lemke(Ar, bs, check_tol=self.check_tol)
+                if reg.ok:
+                    xr, yr, ok, _ = lcp_finish(As, bs, reg.x, self.check_tol)  # checked on the exact LCP
+                    if ok:
+                        self.counters["lcp_regularised"] += 1
+                        res = _result(As, bs, xr, yr, "solved", reg.iterations)
+                        break
         if not res.ok:
             self.counters["lcp_failures"] += 1
             raise ContactFailure(f"LCP of size {size} not solved by Lemke's algorithm ({res.status}, "

@@ -1,7 +1,20 @@
 """The solution policy of the contact LCP, written once: the warm start (the basis of the
 previous solution, pivoting, local search), then Lemke's algorithm, then Lemke with another
-covering vector (it changes the pivot path, not the solution set).  With ``lcp_solver =
-"lemke"`` the warm start is skipped.
+covering vector (it changes the pivot path, not the solution set), then Lemke on the LCP with a
+tiny diagonal regularisation of its mechanical block (``LCP_REGULARISATION``; the solution is
+accepted only if it solves the exact LCP within ``CHECK_TOL``).  With ``lcp_solver = "lemke"``
+the warm start is skipped.
+
+Why the last step: when every point of a long wrapped stretch sticks (all in I_N and I_H), the
+rows of the LCP are nearly dependent.  Each cubic (C1) belt element is constrained in both
+directions at L/4 and 3L/4, and the elements entering or leaving a pulley at x = 0, L/2 and L as
+well (the paper's points); along such a chain the point constraints leave a spline mode that
+grows geometrically from element to element, fixed only by the extra points at one end, and the
+Delassus matrix W^T M^-1 W becomes singular to round-off (condition ~1e16 on the paper's drive
+during the start-up, where the whole wrap sticks).  The contact forces along the near-null
+direction are then undetermined and Lemke's pivoting breaks down (ray termination, or a basis
+whose solution fails the check).  The regularisation picks the solution whose forces have the
+smallest component along that direction.
 """
 
 from __future__ import annotations
@@ -11,15 +24,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..constants import (C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_FAILURES, C_LCP_RETRIES, C_LEMKE_CALLS, JIT,
-                         LEMKE_ITERATIONS_PER_ROW, LEMKE_PIVOT_TOL, LEMKE_SOLVED, LEMKE_TRIVIAL, MAX_PIVOT_ROUNDS,
-                         MAX_SEARCH)
+from ..constants import (C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_FAILURES, C_LCP_REGULARISED, C_LCP_RETRIES,
+                         C_LEMKE_CALLS, JIT, LCP_REGULARISATION, LEMKE_ITERATIONS_PER_ROW, LEMKE_PIVOT_TOL,
+                         LEMKE_SOLVED, LEMKE_TRIVIAL, MAX_PIVOT_ROUNDS, MAX_SEARCH)
 from .assemble import full_scaled
-from .lemke import lemke
+from .lemke import _finish, lemke
 from .structured import BasisGeometry
 from .warm import lcp_warm, max_abs, repair_basis
 
-__all__ = ["LCPSolution", "solve_lcp"]
+__all__ = ["LCPSolution", "solve_lcp", "lemke_regularised"]
 
 
 class LCPSolution(NamedTuple):
@@ -41,10 +54,34 @@ def _is_solved(status):
     return status == LEMKE_SOLVED or status == LEMKE_TRIVIAL
 
 
+@njit(**JIT)
+def lemke_regularised(As, bs, nr, max_it, check_tol):
+    """Lemke's algorithm on ``As + eps I_nr`` (the mechanical block's diagonal, unit in the scaled
+    LCP) for each ``eps`` of ``LCP_REGULARISATION`` in turn, until one solution solves the exact
+    LCP ``As x + bs`` within ``check_tol``.  Returns ``(ok, x, y, calls)``: y of the exact LCP
+    (round-off negatives clipped), ``calls`` the Lemke runs made."""
+    size = bs.shape[0]
+    calls = 0
+    x = np.zeros(size)
+    y = bs.copy()
+    for eps in LCP_REGULARISATION:
+        Ar = As.copy()
+        for r in range(nr):
+            Ar[r, r] += eps
+        calls += 1
+        lst, xr, _yr, _it = lemke(Ar, bs, np.ones(size), max_it, LEMKE_PIVOT_TOL, check_tol)
+        if _is_solved(lst):
+            x, y, ok, _merit = _finish(As, bs, xr, check_tol)
+            if ok:
+                return True, x, y, calls
+    return False, x, y, calls
+
+
 @njit(inline="always", **JIT)
 def solve_lcp(prob, sets_, kin, contact, pulleys, data):
     """Solve the LCP ``prob`` (:class:`~beltdrive.engine.lcp.assemble.ScaledLCP`) of the sets
-    ``sets_``; counts the Lemke calls, retries and failures in ``data.counters``."""
+    ``sets_``; counts the Lemke calls, retries, regularised solves and failures in
+    ``data.counters``."""
     nN = sets_.iN.shape[0]
     nH = sets_.iH.shape[0]
     e = np.empty(0)
@@ -74,7 +111,15 @@ def solve_lcp(prob, sets_, kin, contact, pulleys, data):
             data.counters[C_LCP_RETRIES] += 1
             cov = 1.0 + np.abs(bs) / max(1.0, max_abs(bs))
             lst, x, yl, _it = lemke(As, bs, cov, max_it, LEMKE_PIVOT_TOL, contact.check_tol)
-            if not _is_solved(lst):
+        if not _is_solved(lst):
+            # near-redundant rows (see the module docstring): the regularised LCP
+            ok, xr, yr, _calls = lemke_regularised(As, bs, nN + nH, max_it, contact.check_tol)
+            if ok:
+                data.counters[C_LCP_REGULARISED] += 1
+                lst = LEMKE_SOLVED
+                x = xr
+                yl = yr
+            else:
                 data.counters[C_LCP_FAILURES] += 1
                 data.counters[C_FAILED_SIZE] = size
                 data.counters[C_FAILED_STATUS] = lst
