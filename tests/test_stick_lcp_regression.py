@@ -5,8 +5,9 @@ C_p = 3e2 N s/m) stopped at t = 0.028 s: "LCP of size 114 not solved by Lemke's 
 termination)".  During the start-up every closed point sticks (all in I_N and I_H), and the rows
 of that LCP are dependent to round-off: the paper's points (L/4 and 3L/4 of every element, and 0,
 L/2, L of the elements entering or leaving a pulley) constrain the C1 cubic belt in both
-directions, and along the wrapped chain they leave a spline mode that grows geometrically from
-element to element and is fixed only by the extra points at one end.  The Delassus matrix is then
+directions, and along the wrapped chain they leave two spline modes that grow and decay by a
+factor 12.6 per element; with the extra points closed at one end of the chain only, the mode that
+is small there is fixed only to 12.6^-k over k elements.  The Delassus matrix is then
 singular (condition ~1e16), the contact forces along its null direction are undetermined, and
 Lemke's pivoting breaks down.  It is not caused by the tangential reference point: the same
 singular LCPs occur with ``tangential_reference = "surface"`` (13 of the first 100 samples), which

@@ -8,10 +8,14 @@ the warm start is skipped.
 Why the last step: when every point of a long wrapped stretch sticks (all in I_N and I_H), the
 rows of the LCP are nearly dependent.  Each cubic (C1) belt element is constrained in both
 directions at L/4 and 3L/4, and the elements entering or leaving a pulley at x = 0, L/2 and L as
-well (the paper's points); along such a chain the point constraints leave a spline mode that
-grows geometrically from element to element, fixed only by the extra points at one end, and the
-Delassus matrix W^T M^-1 W becomes singular to round-off (condition ~1e16 on the paper's drive
-during the start-up, where the whole wrap sticks).  The contact forces along the near-null
+well (the paper's points).  Along such a chain the two-point constraints leave two spline modes,
+one growing and one decaying by a factor 12.6 per element (the eigenvalues of the transfer
+matrix of a Hermite element held at L/4 and 3L/4 are 12.6 and 1/12.6).  When the extra points
+that fix them are closed at one end of the chain only, the mode that is small there is fixed
+only to 12.6^-k over k elements, and the Delassus matrix W^T M^-1 W becomes singular to
+round-off (condition ~1e16 over 8 elements, on the paper's drive with K_p = 1e5 N/m during the
+start-up, where the whole wrap sticks and the softer contact closes more points of the element
+leaving the pulley).  The contact forces along the near-null
 direction are then undetermined and Lemke's pivoting breaks down (ray termination, or a basis
 whose solution fails the check).  The regularisation picks the solution whose forces have the
 smallest component along that direction.
