@@ -129,3 +129,18 @@ def test_soft_penalty_drive_runs_through_the_full_stick_start():
     assert out.success, out.integration.message
     c = out.summary["contact"]
     assert c["lcp_failures"] == 0 and c["lcp_regularised"] >= 1
+
+
+def test_two_point_constraints_leave_a_mode_growing_12_6_fold_per_element():
+    """The transfer matrix (node values and slopes from one node to the next) of a cubic Hermite
+    element whose points L/4 and 3L/4 are held has the eigenvalues 12.6 and 1/12.6 (computed
+    from the engine's shape functions): the conditioning of a sticking chain of k elements whose
+    free modes are fixed at one end only grows like 12.6^k."""
+    from beltdrive.element import shape
+
+    L = 0.03
+    S = np.asarray(shape(np.array([0.25, 0.75]), L)).reshape(2, 4)  # columns: v0, s0, v1, s1
+    T = -np.linalg.solve(S[:, 2:], S[:, :2])
+    ev = np.sort(np.abs(np.linalg.eigvals(T)))
+    assert ev[0] * ev[1] == pytest.approx(1.0, rel=1e-12)  # det T = 1: one mode grows as the other decays
+    assert ev[1] == pytest.approx((19.0 + 4.0 * 22.0 ** 0.5) / 3.0, rel=1e-12)  # 12.587...
