@@ -491,6 +491,18 @@ def _study_verification(ctx: _Ctx, specs: list[_Spec]) -> None:
                       f"{np.percentile(fT[inner], 95):.0f} N/m; first 10°: mean magnitude "
                       f"{np.mean(np.abs(fT[entry])) if np.any(entry) else float('nan'):.0f} N/m; μ f_N ≈ "
                       f"{drive.pulleys[ia].friction * np.mean(s['f_N_N_m'][inner]):.0f} N/m")
+    # the stick-zone friction scatter of issue 13 (summary.json: std of f_T over the sticking points of
+    # the stick zone / their mean f_N), per mesh
+    names = [p.name for p in drive.pulleys]
+    scat = []
+    for sp_ in done:
+        summ = json.loads((ctx.rdir(sp_) / "summary.json").read_text())
+        rr = [summ["pulleys"][names[k]].get("stick_friction_scatter_ratio") for k in (ia, ib)]
+        if all(v is not None for v in rr):
+            scat.append(f"{sp_.elements}: {rr[0]:.3f} / {rr[1]:.3f}")
+    if scat:
+        fr.append("stick-zone scatter ratio (driver / driven; std of f_T over the sticking points from 30° of wrap to "
+                  "the 90 %-sticking boundary, over their mean f_N) " + ", ".join(scat))
     osc = []
     for sp in speeds:
         sel = (sp["time_s"] >= cfg.window_s[0]) & (sp["time_s"] <= cfg.window_s[1])
@@ -499,10 +511,15 @@ def _study_verification(ctx: _Ctx, specs: list[_Spec]) -> None:
         "quantity": "friction in the stick zone (Fig. 7c, d): practically zero, slightly above zero where the belt enters",
         "paper": "≈ 0, > 0 at the entry", "length": "0", "classical": "0", "sim": "; ".join(fr),
         "why": "At the entry the belt is bent onto the pulley by the penalty forces and its stretch changes there, "
-               "as the paper says. Along the stick zone the window mean of f_T is near zero, but single samples "
-               "scatter, growing along the stick arc: the drive still oscillates in the window (driven speed "
-               f"{', '.join(osc)} rad/s about its mean, a span-tension oscillation after the ramp), and in a stick "
-               "zone the friction carries the belt's varying tension gradient. The steady theory has none of it."
+               "as the paper says. Along the stick zone the window mean of f_T is near zero, and single samples "
+               "scatter by a few hundred N/m, evenly along the arc: each material point keeps, within a few tens of "
+               "N/m through its whole passage, the friction it took on in the first 20–30° of wrap, where its element "
+               "is bent onto the pulley and the normal forces swing between the impact and continuous sets (measured "
+               "per material point on the 40-element run, 2026-12-16: the spread between points is 10–20 times the "
+               "spread along one point's passage). A sticking belt cannot shed it: exact Coulomb friction holds any "
+               "force inside the cone. The last sticking points before the slip zone carry friction of the opposite "
+               "sign to the slip zone's, then the friction jumps to the slip level. The drive also still oscillates in "
+               f"the window (driven speed {', '.join(osc)} rad/s about its mean). The steady theory has none of it."
                + (" The scatter does not shrink on finer meshes (5–95 % width " + ", ".join(f"{n}: {w:.0f}" for n, w in widths)
                   + " N/m), so it is no discretisation error that goes away with the mesh; the paper's Fig. 7 shows "
                   "none." if len(widths) >= 2 and widths[-1][1] >= widths[0][1] else "")})
