@@ -111,6 +111,10 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     """
     sysm = system if system is not None else build(drive)
     sol = drive.solver
+    if sol.integrator == "moreau_jean" and hasattr(sysm, "model") and not hasattr(sysm, "stepper"):
+        from .engine.moreau_system import with_moreau
+
+        sysm = with_moreau(sysm)
     t_end = sol.t_end_s if t_end is None else t_end
     step = sol.step_s
     out_dt = sol.output_interval_s if sol.output_interval_s is not None else max(step, t_end / 500.0)
@@ -128,15 +132,19 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
         run.stop = stop
         run.start()
         res = integrate(sysm.model, sysm.data, run.y_start, t_end, step, saveat, run.rec, progress=show,
-                        k_start=run.k_start, monitor=run.monitor, stepper=stepper_of(drive))
+                        k_start=run.k_start, monitor=run.monitor, stepper=stepper_of(drive, sysm))
         return run.finish(res, compile_info)  # a first signal while finishing changes nothing
 
 
-def stepper_of(drive: Drive):
+def stepper_of(drive: Drive, system=None):
     """The compiled stepper of ``solver.integrator``: ``stepper(model, data, y, t0, h, k0, k1) ->
-    (k, y, status)`` (:func:`beltdrive.engine.integrate.rk4_steps` for ``"rk4"``)."""
+    (k, y, status)`` (:func:`beltdrive.engine.integrate.rk4_steps` for ``"rk4"``; for
+    ``"moreau_jean"`` the stepper of ``system``, a
+    :class:`~beltdrive.engine.moreau_system.MoreauSystem`, which holds the method's settings)."""
     from .engine.integrate import rk4_steps
 
+    if drive.solver.integrator == "moreau_jean":
+        return system.stepper
     return {"rk4": rk4_steps}[drive.solver.integrator]
 
 
