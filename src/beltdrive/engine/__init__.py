@@ -7,7 +7,9 @@ uncompiled with ``NUMBA_DISABLE_JIT=1``).
   :mod:`.profiles`, :mod:`.contact` (kinematics, forces), :mod:`.lcp` (assembly, structured
   solve, warm start, Lemke, policy), :mod:`.rhs` (the right-hand side in stages);
 * :mod:`.integrate`: RK4 over (model, data), the output specification, the run;
-* :mod:`.output`: what a sample records.
+* :mod:`.output`: what a sample records;
+* :mod:`.cache_guard`: Numba's cache is cleared when any engine source changed (Numba alone
+  checks only each kernel's own file).
 """
 
 from .build import build
@@ -15,5 +17,9 @@ from .constants import Status
 from .integrate import SaveAt, integrate
 from .model import Data, Model
 from .system import System
+
+from .cache_guard import guard as _guard_cache
+
+_guard_cache()
 
 __all__ = ["build", "Status", "SaveAt", "integrate", "Data", "Model", "System"]
