@@ -35,9 +35,9 @@ __all__ = ["Failure", "Limits", "Monitor", "default_max_penetration", "ADVICE", 
 ADVICE = {
     "non_finite": "try a smaller solver.step_s (the stable step shrinks with finer meshes, stiffer belts and "
                   "stiffer penalties), or check the drive's parameters for absurd values",
-    "lcp_failed": "try a smaller solver.step_s, contact.lcp_solver = \"lemke\", contact.tangential_reference = "
-                  "\"surface\", or a stiffer contact.penalty_stiffness_N_m (deep penetrations make the LCP "
-                  "ill-conditioned)",
+    "lcp_failed": "try a smaller solver.step_s, contact.lcp_solver = \"lemke\", or a stiffer "
+                  "contact.penalty_stiffness_N_m (deep penetrations close more points per element, and many "
+                  "sticking points on a few elements make the LCP singular)",
     "penetration": "try a stiffer contact.penalty_stiffness_N_m (and penalty_damping_N_s_m), more contact points "
                    "per element (contact.points), or a smaller solver.step_s; raise solver.max_penetration_m if "
                    "this depth is intended",
