@@ -111,6 +111,7 @@ def _read_all(path: Path) -> dict:
             var.set_auto_mask(False)
             assert "units" in var.ncattrs() and "long_name" in var.ncattrs(), name
             out[name] = np.array(var[:])
+        out["_time_vars"] = {n for n, v in nc.variables.items() if v.dimensions[:1] == ("time",)}
         out["_attrs"] = {a: nc.getncattr(a) for a in nc.ncattrs()}
     return out
 
@@ -128,11 +129,14 @@ def reference(tmp_path_factory):
 def _assert_same_results(a: dict, b: dict, n: int | None = None) -> float:
     """All variables equal (bit for bit) over the first n samples; the max abs difference."""
     worst = 0.0
+    time_vars = a.get("_time_vars", TIME_VARS)
     for name, va in a.items():
+        if name == "_time_vars":
+            continue
         if name == "_attrs":
             continue
         vb = b[name]
-        if va.ndim and n is not None and name in TIME_VARS:
+        if va.ndim and n is not None and name in time_vars:
             va, vb = va[:n], vb[:n]
         assert va.shape == vb.shape, name
         if va.dtype.kind == "f":

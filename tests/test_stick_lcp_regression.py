@@ -64,11 +64,11 @@ def state():
 
 def _lcp(eng, t, y):
     model = eng.model
-    E, Ed, theta, om, alpha_p, torque_ext = kinematics(model, t, y)
-    h_belt, h_pul = smooth_forces(model, E, Ed, theta, alpha_p, torque_ext)
-    kin = contact_kinematics(model.contact, model.pulleys, E, Ed, theta, om)
-    sets_, prob = lcp_assemble(kin, gather_elements(h_belt, model.belt.conn), h_pul, model.contact, model.pulleys,
-                               eng.data.copy())
+    E, Ed, qb, bs = kinematics(model, t, y)
+    h_belt, h_b = smooth_forces(model, E, Ed, qb, bs)
+    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
+    sets_, prob = lcp_assemble(kin, gather_elements(h_belt, model.belt.conn), h_b, model.contact, model.pulleys,
+                               model.bodies, bs, eng.data.copy())
     return kin, sets_, prob, full_scaled(prob.Am, prob.dsc, prob.ks)
 
 

@@ -39,7 +39,7 @@ class MoreauSystem(System):
         return replace(self, data=self.data.copy(), par=par)
 
     def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
-        from .output import point_lengths, sample, wrap_angles
+        from .output import hub_loads, point_lengths, sample, wrap_angles
 
         rec = sample(self, t, y, bp_xi, record_nodes)
         par = self.par
@@ -56,7 +56,7 @@ class MoreauSystem(System):
         bs = body_kinematics(model, float(t), qb, np.ascontiguousarray(ub))
         Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
         rec["belt_torque_Nm"] = wheel_torques(model, Q_belt)
-        rec["drive_torque_Nm"] = joint_torques(model, qb, bs.alpha_p, bs.Q_ext, Q_belt)
+        rec["drive_torque_Nm"] = joint_torques(model, qb, bs, Q_belt)
         if not self.has_contact:
             return rec
         conn = model.belt.conn
@@ -88,6 +88,7 @@ class MoreauSystem(System):
             "f_N_N_m": fN,
             "f_T_N_m": fT,
             "gT_dot_m_s": np.where(on, par.last_UT, np.nan),
+            **hub_loads(self, kin, lN, lT),  # from the interval-mean impulses, as the forces above
         })
         return rec
 
