@@ -36,6 +36,23 @@ def gather_elements(p, conn):
 
 
 @njit(inline="always", **_JIT)
+def gauss_slopes(dsdx, g, E, Ed, j):
+    """Slope r' = S_x e_j and its rate r'_dot = S_x e_j_dot of element j at Gauss point g
+    (components x, y), the quantities of Eqs. (5)-(7)."""
+    rx = 0.0
+    ry = 0.0
+    rdx = 0.0
+    rdy = 0.0
+    for a in range(4):
+        d = dsdx[g, a]
+        rx += d * E[j, 2 * a]
+        ry += d * E[j, 2 * a + 1]
+        rdx += d * Ed[j, 2 * a]
+        rdy += d * Ed[j, 2 * a + 1]
+    return rx, ry, rdx, rdy
+
+
+@njit(inline="always", **_JIT)
 def belt_forces(belt, E, Ed, n_dof):
     """Nodal generalised forces B^T (Q_gravity - (K_l + C_l) e - K_M e), Eqs. (6) and (9), of the
     :class:`~beltdrive.engine.model.BeltModel` ``belt`` at element coordinates E and rates Ed."""
@@ -57,16 +74,7 @@ def belt_forces(belt, E, Ed, n_dof):
                 s += Kb[i, k] * E[j, k]
             F[i] = s
         for g in range(G):
-            rx = 0.0
-            ry = 0.0
-            rdx = 0.0
-            rdy = 0.0
-            for a in range(4):
-                d = dsdx[g, a]
-                rx += d * E[j, 2 * a]
-                ry += d * E[j, 2 * a + 1]
-                rdx += d * Ed[j, 2 * a]
-                rdy += d * Ed[j, 2 * a + 1]
+            rx, ry, rdx, rdy = gauss_slopes(dsdx, g, E, Ed, j)
             eps = 0.5 * ((rx * rx + ry * ry) - 1.0)
             epsd = rx * rdx + ry * rdy
             sig = (EA * eps + etaA * epsd) * wL[g]

@@ -22,6 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .belt import gauss_slopes
 from .constants import JIT
 
 __all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "envelope_lu", "envelope_solve"]
@@ -46,16 +47,7 @@ def element_tangents(belt, E, Ed):
             for k in range(8):
                 Kt[j, i, k] = Kb[i, k]
         for g in range(G):
-            rx = 0.0
-            ry = 0.0
-            rdx = 0.0
-            rdy = 0.0
-            for a in range(4):
-                d = dsdx[g, a]
-                rx += d * E[j, 2 * a]
-                ry += d * E[j, 2 * a + 1]
-                rdx += d * Ed[j, 2 * a]
-                rdy += d * Ed[j, 2 * a + 1]
+            rx, ry, rdx, rdy = gauss_slopes(dsdx, g, E, Ed, j)
             w = wL[g]
             sig = EA * 0.5 * ((rx * rx + ry * ry) - 1.0) + etaA * (rx * rdx + ry * rdy)
             ax = EA * rx + etaA * rdx
