@@ -18,8 +18,14 @@ demo: $(STAMP)
 	$(BIN)/beltdrive plot out/cepon2009_steady
 	$(BIN)/beltdrive animate out/cepon2009_steady --out out/cepon2009_steady/plots/drive.png
 
+# The suite runs on TEST_WORKERS processes (pytest-xdist; CI's machine has 2 cores), a test file
+# per worker (--dist loadfile keeps each file's module fixtures in one process).  Plain
+# `pytest` stays serial.
+TEST_WORKERS ?= 2
+
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 \
+		$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 # One core (BLAS and Numba single-threaded): the issue's target machine.  BENCH_ARGS=--quick
 # skips the three full 1.5 s runs and the 0.05 s trajectory check; --skip-compile keeps the

@@ -227,3 +227,49 @@ def test_a_swept_end_time_takes_the_window_along():
     assert jobs[1].drive.output.window_s == (1.0, 1.5)  # still inside the run: unchanged
     both = plan_sweep(d, [("solver.t_end_s", [0.5]), ("output.window_s", [[0.2, 0.5]])])
     assert both[0].drive.output.window_s == (0.2, 0.5)
+
+
+def test_an_interrupted_run_of_a_study_continues_from_its_checkpoint(tmp_path, monkeypatch):
+    """run_job on a folder that holds the checkpoint of an interrupted run of the same resolved
+    drive resumes it (``resumed`` in run.json) and ends with the results of an uninterrupted run;
+    a folder of another drive starts afresh."""
+    import signal
+
+    import netCDF4
+
+    from beltdrive import simulation
+    from beltdrive.sweep import run_job
+
+    d = tiny_dict()
+    d["solver"]["t_end_s"] = 0.006
+    d["output"] = {"window_s": [0.002, 0.006], "chunk_samples": 2, "checkpoint_interval_s": 0.0}
+    text = drive_toml(parse_drive(d))
+    ref = run_job(text, str(tmp_path / "ref"))
+    assert ref["status"] == "ok" and ref["resumed"] is False
+
+    orig = simulation._Run.monitor
+
+    def monitor(self, k, t, y):
+        if t >= 0.004 - 1e-12:
+            self.stop.signum = signal.SIGINT
+        return orig(self, k, t, y)
+
+    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    first = run_job(text, str(tmp_path / "run"))
+    monkeypatch.undo()
+    assert first["status"] == "failed" and (tmp_path / "run" / "checkpoint.npz").exists()
+    again = run_job(text, str(tmp_path / "run"))
+    assert again["status"] == "ok" and again["resumed"] is True
+
+    def read(p):
+        with netCDF4.Dataset(p) as nc:
+            return {k: np.array(v[:]) for k, v in nc.variables.items()}
+
+    a, b = read(tmp_path / "ref" / "results.nc"), read(tmp_path / "run" / "results.nc")
+    assert a.keys() == b.keys() and len(a["time"]) == 7
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    # another drive in the same folder: a fresh run, not a resume
+    d["belt"]["initial_tension_N"] = 500.0
+    other = run_job(drive_toml(parse_drive(d)), str(tmp_path / "run"))
+    assert other["status"] == "ok" and other["resumed"] is False

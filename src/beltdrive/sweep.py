@@ -312,19 +312,32 @@ def run_job(drive_text: str, out_dir: str) -> dict:
         os.environ.setdefault(var, "1")
     from .simulation import simulate
 
+    from .checkpoint import ResumeError, check_resumable
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    drive = parse_drive(tomllib.loads(drive_text))
+    # An interrupted run of the same resolved drive continues from its checkpoint (issue 11:
+    # an interrupted study resumes); anything else starts afresh.
+    resume = False
+    if (out / "checkpoint.npz").exists() and (out / "drive.toml").exists() \
+            and (out / "drive.toml").read_text() == drive_text:
+        try:
+            check_resumable(out, drive, drive.solver.t_end_s)
+            resume = True
+        except ResumeError:
+            resume = False
     (out / "summary.json").unlink(missing_ok=True)
     (out / "run.json").unlink(missing_ok=True)
     (out / "drive.toml").write_text(drive_text)
-    drive = parse_drive(tomllib.loads(drive_text))
     before = numba_cache_stats()
     system = _compile(drive)
     t_compiled = time.perf_counter()
-    outcome = simulate(drive, out_dir=out, progress=False, system=system)
+    outcome = simulate(drive, out_dir=out, progress=False, system=system, resume=resume)
     after = numba_cache_stats()
     info = {
         "status": "ok" if outcome.success else "failed",
+        "resumed": resume,
         "message": outcome.integration.message,
         "host": socket.gethostname(),
         "pid": os.getpid(),
