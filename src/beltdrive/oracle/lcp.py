@@ -205,21 +205,10 @@ def _lexmin_row(
     """
     if rows.size == 1:
         return int(rows[0])
-    q = T[:, -1]
-    v = q[rows]
-    ratios = v / cvals
-    k = int(ratios.argmin())
-    # Tie test in rhs units: the pivot would leave row i at q_i - c_i * rmin.
-    tol = _TIE_TOL * float(np.abs(q).max())
-    sel = (v - cvals * ratios[k]) <= tol
-    sel[k] = True
-    if np.count_nonzero(sel) == 1:
-        return int(rows[k])
-    rows = rows[sel]
-    cvals = cvals[sel]
-    if z0_row >= 0 and np.any(rows == z0_row):
-        return z0_row
-    for j in range(n):
+    # Stage -1 compares q (the last column), stage j the column j of B^{-1}; a tie at the
+    # rhs stage that includes z0's row goes to z0.  Ties are tested in the column's units:
+    # the pivot would leave row i at col_i - c_i * rmin.
+    for stage, j in enumerate([-1, *range(n)]):
         col = T[:, j]
         v = col[rows]
         ratios = v / cvals
@@ -231,6 +220,8 @@ def _lexmin_row(
             return int(rows[k])
         rows = rows[sel]
         cvals = cvals[sel]
+        if stage == 0 and z0_row >= 0 and np.any(rows == z0_row):
+            return z0_row
     # Rows of B^{-1} are linearly independent, so an exact tie is impossible;
     # only reachable through round-off.  Take the smallest remaining ratio.
     return int(rows[int(np.argmin(T[rows, -1] / cvals))])
