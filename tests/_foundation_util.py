@@ -12,6 +12,29 @@ from beltdrive.model import parse_drive
 RHO, E_MOD, ETA, AREA, INERTIA = 1036.0, 1.0e8, 5000.0, 1.0e-4, 2.08e-10
 EA, EI, RHOA = E_MOD * AREA, E_MOD * INERTIA, RHO * AREA
 
+#: Table 1's belt material as drive-file lines (no braces: it can be joined to str.format templates)
+BELT_MATERIAL_TOML = """density_kg_m3 = 1036.0
+youngs_modulus_Pa = 1.0e8
+damping_Pa_s = 5000.0
+area_m2 = 1.0e-4
+inertia_m4 = 2.08e-10
+"""
+
+#: a free ring (no pulleys, 8 elements, L0 = 1 m at 10 m/s) as a str.format template of the step,
+#: the end time and the output interval [s]; stability.stable_step: 2.0e-4 s
+RING_TOML_TEMPLATE = """
+name = "tiny_ring"
+[belt]
+""" + BELT_MATERIAL_TOML + """elements = 8
+natural_length_m = 1.0
+initial_speed_m_s = 10.0
+ring = {{ center_m = [0.0, 0.0], radius_m = 0.159154943 }}
+[solver]
+step_s = {step}
+t_end_s = {t_end}
+output_interval_s = {out}
+"""
+
 
 def ring_drive(elements: int = 12, eta: float = ETA, speed: float = 0.0, natural_length: float = 1.0,
                radius: float | None = None, inertia: float = INERTIA, step: float = 1e-5, t_end: float = 1e-3,

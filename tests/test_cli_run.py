@@ -9,26 +9,10 @@ import pytest
 
 from beltdrive.cli import main
 
-RING_TOML = """
-name = "tiny_ring"
+from _foundation_util import RING_TOML_TEMPLATE
 
-[belt]
-density_kg_m3 = 1036.0
-youngs_modulus_Pa = 1.0e8
-damping_Pa_s = 5000.0
-area_m2 = 1.0e-4
-inertia_m4 = 2.08e-10
-elements = 8
-natural_length_m = 1.0
-initial_speed_m_s = 10.0
-ring = { center_m = [0.0, 0.0], radius_m = 0.159154943 }
-
-[solver]
 # stability.stable_step: 2.0e-4 s for this ring
-step_s = 2.0e-5
-t_end_s = 2.0e-3
-output_interval_s = 2.0e-4
-"""
+RING_TOML = RING_TOML_TEMPLATE.format(step=2.0e-5, t_end=2.0e-3, out=2.0e-4)
 
 
 @pytest.fixture()

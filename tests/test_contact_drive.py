@@ -9,6 +9,8 @@ from beltdrive.model import load_drive, parse_drive
 from beltdrive.simulation import simulate
 from beltdrive.oracle.system import compile_drive, reduced_state
 
+from _foundation_util import BELT_MATERIAL_TOML
+
 EXAMPLE = "examples/cepon2009_steady.toml"
 
 
@@ -158,12 +160,7 @@ def test_unsolvable_lcp_stops_the_run_and_keeps_results(tmp_path, monkeypatch, c
     drive_file.write_text("""
 name = "two"
 [belt]
-density_kg_m3 = 1036.0
-youngs_modulus_Pa = 1e8
-damping_Pa_s = 5000.0
-area_m2 = 1e-4
-inertia_m4 = 2.08e-10
-elements = 16
+""" + BELT_MATERIAL_TOML + """elements = 16
 initial_tension_N = 300.0
 [[pulleys]]
 name = "a"

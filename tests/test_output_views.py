@@ -11,16 +11,13 @@ import pytest
 
 from beltdrive.cli import main
 
+from _foundation_util import BELT_MATERIAL_TOML
+
 TINY = """
 name = "tiny"
 
 [belt]
-density_kg_m3 = 1036.0
-youngs_modulus_Pa = 1.0e8
-damping_Pa_s = 5000.0
-area_m2 = 1.0e-4
-inertia_m4 = 2.08e-10
-elements = 12
+""" + BELT_MATERIAL_TOML + """elements = 12
 initial_tension_N = {T0}
 
 [[pulleys]]

@@ -21,6 +21,8 @@ import pytest
 from beltdrive.checkpoint import CHECKPOINT, FAILURE_STATE, load
 from beltdrive.cli import main
 
+from _foundation_util import BELT_MATERIAL_TOML, RING_TOML_TEMPLATE
+
 netCDF4 = pytest.importorskip("netCDF4")
 h5py = pytest.importorskip("h5py")
 
@@ -30,12 +32,7 @@ SRC = str(Path(__file__).resolve().parents[1] / "src")
 TWO_PULLEY = """
 name = "tiny_two"
 [belt]
-density_kg_m3 = 1036.0
-youngs_modulus_Pa = 1.0e8
-damping_Pa_s = 5000.0
-area_m2 = 1.0e-4
-inertia_m4 = 2.08e-10
-elements = 10
+""" + BELT_MATERIAL_TOML + """elements = 10
 initial_tension_N = 300.0
 [[pulleys]]
 name = "driver"
@@ -60,24 +57,7 @@ chunk_samples = 10
 checkpoint_interval_s = 0
 """
 
-#: a free ring (no pulleys, 8 elements); stability.stable_step: 2.0e-4 s
-RING = """
-name = "tiny_ring"
-[belt]
-density_kg_m3 = 1036.0
-youngs_modulus_Pa = 1.0e8
-damping_Pa_s = 5000.0
-area_m2 = 1.0e-4
-inertia_m4 = 2.08e-10
-elements = 8
-natural_length_m = 1.0
-initial_speed_m_s = 10.0
-ring = {{ center_m = [0.0, 0.0], radius_m = 0.159154943 }}
-[solver]
-step_s = {step}
-t_end_s = {t_end}
-output_interval_s = {out}
-"""
+RING = RING_TOML_TEMPLATE
 
 
 def _write(tmp_path, name, text) -> Path:
