@@ -25,7 +25,7 @@ TEST_WORKERS ?= 2
 
 test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 \
-		$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
+		$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile --durations=15
 
 # One core (BLAS and Numba single-threaded): the issue's target machine.  BENCH_ARGS=--quick
 # skips the three full 1.5 s runs and the 0.05 s trajectory check; --skip-compile keeps the
