@@ -125,3 +125,26 @@ def test_scatter_metric_on_synthetic_samples():
     assert sc["f_T_p05_N_m"] < 0.0 < sc["f_T_p95_N_m"]
     # no sticking sample: None
     assert stick_friction_scatter(ds.assign(contact_set=ds["contact_set"] * 0 + 2), 0, (0.1, 0.4))["ratio"] is None
+
+
+def _moreau_drive():
+    """The free-running drive integrated by Moreau-Jean at 1e-4 s (at its example's 5e-5 s the
+    impulse LCP of the fully sticking wraps fails at 0.036 s: Lemke's iteration limit, size 72)."""
+    d = _drive().model_dump()
+    d["solver"].update({"integrator": "moreau_jean", "step_s": 1e-4})
+    d["contact"] = {}
+    return parse_drive(d)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13, open: Moreau-Jean freezes an antisymmetric friction couple "
+                                       "into the stick zone (the x = L/4 and 3L/4 points of each element "
+                                       "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.20, measured)")
+def test_stick_zone_of_a_free_running_belt_carries_no_friction_with_moreau_jean():
+    """Every integrator must meet the stick-zone target (issue 13); Moreau-Jean does not yet.
+    Strict: the day it does, this test fails and the mark must go."""
+    out = simulate(_moreau_drive())
+    assert out.success
+    sc = stick_friction_scatter(out.dataset(), 0, (0.05, 0.1))
+    assert sc["zone_deg"][1] > 150.0 and sc["samples"] > 100
+    assert sc["ratio"] < 0.05
+    assert abs(sc["f_T_mean_N_m"]) < 0.01 * sc["f_N_mean_N_m"]
