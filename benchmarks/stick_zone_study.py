@@ -71,7 +71,7 @@ def study(out_dir: str | Path, window: tuple[float, float] | None = None, entry_
         sc = stick_friction_scatter(ds, k, window)
         r = {"ratio": sc["ratio"], "std_N_m": sc["std_N_m"], "f_N_mean_N_m": sc["f_N_mean_N_m"],
              "p05_N_m": sc["f_T_p05_N_m"], "p95_N_m": sc["f_T_p95_N_m"], "zone_deg": sc["zone_deg"]}
-        if sc["zone_deg"] is None:
+        if sc["zone_deg"] is None or sc["samples"] == 0:
             rep[name] = r
             continue
         z0, z1 = sc["zone_deg"]
