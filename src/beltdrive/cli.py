@@ -76,6 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from .analytic import AnalyticError
     from .geometry import GeometryError
     from .model import DriveFileError, load_drive, simulator_unsupported
     from .checkpoint import ResumeError, check_resumable
@@ -96,6 +97,9 @@ def _run(args: argparse.Namespace) -> int:
     except GeometryError as exc:
         field = "belt.route" if drive.belt.route is not None else "pulleys"
         print(f"error: {args.drive}:\n  {field}: {exc}", file=sys.stderr)
+        return 2
+    except AnalyticError as exc:  # the rest state of belt and tensioner arm (its message names the field)
+        print(f"error: {args.drive}:\n  {exc}", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else Path("out") / drive.name
     if args.resume and args.force:

@@ -303,7 +303,7 @@ class _Layout:
         self.d = drivers[0]
         pd = self.route[self.d]
         self.omega_d = final_value(pd.drive.profile) if pd.drive.kind == "speed" else self.omega_d
-        if self.omega_d * self.sg[self.d] <= 0:
+        if need_driver and self.omega_d * self.sg[self.d] <= 0:  # (at rest the driver may stand still)
             raise AnalyticError(
                 f"pulleys.{pd.name}.drive: the driver's speed {self.omega_d:g} rad/s must move the belt "
                 f"forward along the route ({'positive' if self.sg[self.d] > 0 else 'negative'} for a "

@@ -20,11 +20,13 @@ Sign conventions
 
 Features the simulator does not support yet
 -------------------------------------------
-``[pulleys.tensioner]`` is read and validated here and used by ``beltdrive
-analytic``; :func:`simulator_unsupported` lists it so that ``beltdrive run``
-can reject such a drive with a message naming the field.  Back wraps, a belt
-thickness, speed-dependent torques, bearing damping and groove angles are
-simulated (issue 12).
+:func:`simulator_unsupported` lists the drive-file features ``beltdrive
+analytic`` takes and ``beltdrive run`` does not, so that ``run`` can reject such
+a drive with a message naming the field; at present none.  Back wraps, a belt
+thickness, speed-dependent torques, bearing damping, groove angles and
+tensioner arms (``[pulleys.tensioner]``, validated in
+``tests/test_tensioner_sim.py``; the arm's stops ``angle_range_rad`` bound its
+equilibrium, the simulated arm has no stops) are simulated (issue 12).
 """
 
 from __future__ import annotations
@@ -516,13 +518,7 @@ def simulator_unsupported(drive: Drive) -> list[str]:
     ``beltdrive run`` rejects a drive for which this list is not empty;
     ``beltdrive analytic`` takes them.
     """
-    why = "not supported by the simulator yet (beltdrive analytic takes it)"
-    out = []
-    for p in drive.pulleys:
-        f = f"pulleys.{p.name}"
-        if p.tensioner is not None:
-            out.append(f"{f}.tensioner: a tensioner arm is {why}")
-    return out
+    return []
 
 
 def _geom_centre(p: Pulley) -> tuple[float, float]:

@@ -386,6 +386,12 @@ def make_summary(sysm, rec: Recorder, res: IntegrationResult, t_end: float) -> d
             for name, vals in extra.pop("pulleys").items():
                 summary["pulleys"][name].update(vals)
             summary.update(extra)
+            # a tensioner's arm beside its pulley's other means
+            for name, vals in (extra.get("tensioners") or {}).items():
+                summary["pulleys"][name].update({
+                    "tensioner_arm_angle_mean_rad": vals["arm_angle_mean_rad"],
+                    "tensioner_arm_torque_mean_Nm": vals["arm_torque_mean_Nm"],
+                    "tensioner_arm_belt_moment_mean_Nm": vals["arm_belt_moment_mean_Nm"]})
         else:
             summary.update(sysm.contact.summary(rec, window))
     return summary

@@ -1,0 +1,147 @@
+"""Steady states of the serpentine examples against creep theory, and the tensioner's response to a
+speed step (issue 12, items 2 and 6; too long for the test suite).
+
+Runs (one at a time, RK4, the examples' own mesh, step and window):
+
+* ``three_pulley``: ``examples/tensioner_three_pulley.toml``;
+* ``fead``: ``examples/fead_serpentine.toml``;
+* ``speed_step``: the three-pulley example with the driver's speed stepped from 60 to 80 rad/s
+  (a 10 ms ramp at ``--step-at``), the arm angle against time drawn to
+  ``benchmarks/tensioner_speed_step.png``, the swing and the settling measured against the
+  analytic arm angles before and after.
+
+Each steady run is written by :func:`beltdrive.simulation.simulate` to ``--out/NAME``
+(``results.nc``, ``summary.json``; ``beltdrive report --out/NAME`` prints its report) and
+checked by :func:`beltdrive.layout_checks.steady_checks` against
+:func:`beltdrive.layout_steady.layout_steady_state` (``beltdrive analytic``).  Writes
+``benchmarks/serpentine_steady.json`` (the checks and the wall times) and prints the tables.
+
+    OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/serpentine_steady.py [--only fead] \\
+        [--out out/serpentine]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+import tomllib  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from beltdrive.layout_checks import format_checks, steady_checks  # noqa: E402
+from beltdrive.layout_steady import layout_steady_state, rest_state  # noqa: E402
+from beltdrive.model import parse_drive  # noqa: E402
+from beltdrive.simulation import simulate  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = {"three_pulley": ROOT / "examples" / "tensioner_three_pulley.toml",
+            "fead": ROOT / "examples" / "fead_serpentine.toml"}
+
+
+def steady_run(name: str, out: Path) -> dict:
+    """Run one example to its t_end, check its window against the analytic steady state."""
+    data = tomllib.loads(EXAMPLES[name].read_text())
+    drive = parse_drive(data, name=data.get("name", name))
+    t0 = time.perf_counter()
+    res = simulate(drive, out_dir=out / name, progress=False)
+    wall = time.perf_counter() - t0
+    s = res.summary
+    row = {"example": str(EXAMPLES[name].relative_to(ROOT)), "elements": drive.belt.elements,
+           "step_s": drive.solver.step_s, "t_end_s": s["t_end_s"], "window_s": s["window_s"],
+           "status": s["status"], "wall_time_s": wall, "integration_wall_time_s": s["performance"]["wall_time_s"],
+           "steps": s["performance"]["steps"], "out": str(out / name)}
+    if s["status"] == "ok":
+        row["checks"] = steady_checks(drive, s, layout_steady_state(drive))
+    return row
+
+
+def speed_step_run(out: Path, step_at: float = 0.5, t_end: float = 0.9) -> dict:
+    """The three-pulley example, the driver's speed 60 -> 80 rad/s in 10 ms at ``step_at``: the arm's
+    swing and its settling against the analytic arm angles at both speeds."""
+    data = tomllib.loads(EXAMPLES["three_pulley"].read_text())
+    w0, w1 = 60.0, 80.0
+    data["pulleys"][0]["drive"] = {"kind": "speed", "profile": {
+        "type": "table", "time_s": [0.0, 0.3, step_at, step_at + 0.01], "value": [0.0, w0, w0, w1]}}
+    data["solver"]["t_end_s"] = t_end
+    data["output"] = {"window_s": [t_end - 0.1, t_end]}
+    drive = parse_drive(data, name="tensioner_speed_step")
+    before = json.loads(json.dumps(data))
+    before["pulleys"][0]["drive"] = {"kind": "speed", "profile": {"type": "constant", "value": w0}}
+    phi_0 = layout_steady_state(parse_drive(before)).tensioners["tensioner"].arm_angle_rad
+    phi_1 = layout_steady_state(drive).tensioners["tensioner"].arm_angle_rad
+    t0 = time.perf_counter()
+    res = simulate(drive, out_dir=out / "speed_step", progress=False)
+    wall = time.perf_counter() - t0
+    rec = res.recorder
+    t = np.asarray(rec.times)
+    phi = np.stack(rec.data["arm_angle_rad"])[:, 0]
+    pre = (t >= step_at - 0.1) & (t < step_at)
+    post = t >= step_at
+    swing = float(np.max(np.abs(phi[post] - phi[pre].mean())))
+    end = t >= t_end - 0.1
+    dev = np.abs(phi - phi[end].mean())
+    band = 0.05 * swing  # settled: within 5 % of the swing of the final angle for good
+    outside = np.flatnonzero(post & (dev > band))
+    settle = float(t[outside[-1]] - step_at) if len(outside) else 0.0
+    _plot_step(t, phi, step_at, phi_0, phi_1, ROOT / "benchmarks" / "tensioner_speed_step.png")
+    return {"step_at_s": step_at, "omega_before_rad_s": w0, "omega_after_rad_s": w1, "wall_time_s": wall,
+            "status": res.summary["status"], "arm_angle_before_rad": float(phi[pre].mean()),
+            "arm_angle_before_analytic_rad": phi_0, "arm_angle_end_rad": float(phi[end].mean()),
+            "arm_angle_end_analytic_rad": phi_1, "swing_rad": swing, "settling_time_s": settle,
+            "settling_band_rad": band, "rest_arm_angle_rad": rest_state(drive).arm_angle_rad,
+            "plot": "benchmarks/tensioner_speed_step.png"}
+
+
+def _plot_step(t, phi, step_at, phi_0, phi_1, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(t, np.degrees(phi), lw=1.0, label="simulated arm angle")
+    ax.axhline(math.degrees(phi_0), color="C1", ls="--", lw=0.8, label="analytic, 60 rad/s")
+    ax.axhline(math.degrees(phi_1), color="C2", ls=":", lw=0.8, label="analytic, 80 rad/s")
+    ax.axvline(step_at, color="k", lw=0.5)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("arm angle [deg]")
+    ax.set_title("tensioner_three_pulley: driver speed 60 -> 80 rad/s at %.2f s" % step_at)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--only", choices=["three_pulley", "fead", "speed_step"], action="append")
+    ap.add_argument("--out", default="out/serpentine")
+    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "serpentine_steady.json"))
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    jpath = Path(args.json)
+    results = json.loads(jpath.read_text()) if jpath.is_file() else {}
+    for name in args.only or ["three_pulley", "fead", "speed_step"]:
+        row = speed_step_run(out) if name == "speed_step" else steady_run(name, out)
+        results[name] = row
+        results.setdefault("machine", {})[name] = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                                                   "load_average": os.getloadavg()[0], "cpus": os.cpu_count()}
+        jpath.write_text(json.dumps(results, indent=1) + "\n")
+        print(f"== {name}: {row['status']}, wall {row['wall_time_s']:.0f} s")
+        if "checks" in row:
+            print(format_checks(row["checks"]))
+        elif name == "speed_step":
+            print(json.dumps(row, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

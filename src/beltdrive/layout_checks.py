@@ -1,0 +1,259 @@
+"""Checks of a simulated steady state of any layout against creep theory (issue 12, *Tests must show*).
+
+From the window means of a run's ``summary.json`` (span tensions, pulley speeds and torques, hub
+loads, tensioner arm angles) and the drive, :func:`steady_checks` evaluates:
+
+* **torque balance** of every pulley on the route: the external torque (applied or joint torque
+  plus bearing damping, ``torque_mean_Nm + bearing_torque_mean_Nm``) against
+  ``sigma R (T_arriving - T_leaving)`` from the run's own span tensions (``R`` the centreline
+  radius ``radius_m + thickness_m / 2``, ``sigma`` +1 inner, -1 back wrap; the steady form of the
+  belt's torque on a pulley, :mod:`beltdrive.layout_steady`).  The error is relative to the
+  pulley's torque; on a pulley whose torque is below ``SMALL_TORQUE_FRACTION`` of the largest
+  (free idlers and a tensioner's pulley, loaded by bearing damping only) relative to the largest,
+  since a relative error of a near-zero torque measures noise;
+* **creep kinematics** of every pulley but the driver: on the stick arc the belt runs with the
+  pulley, ``|omega_i| R_i = lam(T_in,i) Phi`` with ``Phi = |omega_d| R_d / lam(T_in,d)``, ``lam``
+  the stretch of the arriving span's tension (the run's own).  The speed loss
+  ``|omega_d| R_d / R_i - |omega_i|`` of the run against that of the kinematics, relative to the
+  latter;
+* **tensioner balance**: the spring torque at the mean arm angle, ``preload - k (phi - phi_n)``,
+  against the moment about the pivot of the mean hub load (the contact forces' sum),
+  ``-((C - P) x F)_z`` (plus the bearing damping the pulley passes on to the arm, and, with dry
+  friction, the friction torque the band allows, reported apart);
+* **spans against** :func:`beltdrive.layout_steady.layout_steady_state` (``beltdrive
+  analytic``), and, for a tensioner with dry friction (which holds the arm anywhere in a band, so
+  the run's arm angle depends on its history), also against the steady state with the arm held at
+  the run's mean angle (:func:`held_arm_drive`).
+
+:func:`format_checks` prints them as a table.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .analytic import stretch_from_tension
+
+__all__ = ["LIMITS", "SMALL_TORQUE_FRACTION", "steady_checks", "format_checks", "held_arm_drive", "arm_centre",
+           "window_summary"]
+
+#: the issue's tolerances: torque 1 %, speed loss 3 %, arm balance 1 %, spans 1 %
+LIMITS = {"torque": 0.01, "speed_loss": 0.03, "arm_balance": 0.01, "span": 0.01}
+#: a pulley whose torque is below this fraction of the largest has its torque error taken relative
+#: to the largest
+SMALL_TORQUE_FRACTION = 0.05
+
+
+def arm_centre(pulley, phi: float) -> np.ndarray:
+    """Centre [m] of a tensioner's pulley at arm angle ``phi``: pivot + L (cos phi, sin phi)."""
+    t = pulley.tensioner
+    L = math.hypot(pulley.center_m[0] - t.pivot_m[0], pulley.center_m[1] - t.pivot_m[1])
+    return np.array([t.pivot_m[0] + L * math.cos(phi), t.pivot_m[1] + L * math.sin(phi)])
+
+
+def held_arm_drive(drive, arm_angles: dict[str, float]):
+    """``drive`` with each tensioner pulley fixed at its centre for ``arm_angles[name]`` (no arm)
+    and the belt's natural length that of the drive (from its rest state), for the analytic steady
+    state of the layout with the arm held where a run left it."""
+    from .layout_steady import rest_state
+    from .model import parse_drive
+
+    L_nat = rest_state(drive).natural_length_m
+    d = drive.model_dump(mode="json", exclude_none=True)
+    d["belt"].pop("initial_tension_N", None)
+    d["belt"]["natural_length_m"] = L_nat
+    by_name = {p.name: p for p in drive.pulleys}
+    for p in d["pulleys"]:
+        if p["name"] in arm_angles:
+            p["center_m"] = [float(x) for x in arm_centre(by_name[p["name"]], arm_angles[p["name"]])]
+            p.pop("tensioner", None)
+    return parse_drive(d, name=drive.name)
+
+
+def _rel(a: float, b: float, scale: float | None = None) -> float:
+    s = abs(b) if scale is None else scale
+    return abs(a - b) / s if s > 0 else math.inf
+
+
+def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
+    """The checks of the module notes for the window means of ``summary`` (``summary.json``).
+
+    ``analytic``: the :class:`~beltdrive.layout_steady.LayoutState` of ``drive`` (computed if
+    None); ``held``: that of :func:`held_arm_drive` at the run's arm angles (computed if None and
+    a tensioner has dry friction).  Returns a dict of rows per check and ``passed`` (every
+    required check within :data:`LIMITS`); ``max_error`` per check.
+    """
+    from .layout_steady import layout_steady_state
+
+    if analytic is None:
+        analytic = layout_steady_state(drive)
+    b = drive.belt
+    EA = b.youngs_modulus_Pa * b.area_m2
+    half = 0.5 * b.thickness_m
+    route = drive.route
+    n = len(route)
+    names = [p.name for p in route]
+    pul = summary["pulleys"]
+    span_T = {(s["from"], s["to"]): s["tension_mean_N"] for s in summary["spans"]}
+    T_out = np.array([span_T[(names[i], names[(i + 1) % n])] for i in range(n)])
+    T_in = np.roll(T_out, 1)
+    R = np.array([p.radius_m + half for p in route])
+    sg = np.array([float(p.side) for p in route])
+    lam_in = np.asarray(stretch_from_tension(np.maximum(T_in, 0.0), EA), dtype=float)
+    d = next(i for i, p in enumerate(route) if p.drive.kind == "speed")
+
+    # torque balance
+    pred = sg * R * (T_in - T_out)
+    tau = np.array([pul[nm]["torque_mean_Nm"] + (pul[nm].get("bearing_torque_mean_Nm") or 0.0) for nm in names])
+    big = float(np.max(np.abs(pred)))
+    torques = []
+    for i, nm in enumerate(names):
+        small = abs(pred[i]) < SMALL_TORQUE_FRACTION * big
+        torques.append({"pulley": nm, "torque_Nm": float(tau[i]), "tension_torque_Nm": float(pred[i]),
+                        "relative_to": "largest torque" if small else "own torque",
+                        "error": _rel(tau[i], pred[i], big if small else None)})
+
+    # creep kinematics
+    om = np.array([pul[nm]["omega_mean_rad_s"] for nm in names])
+    v_d = abs(om[d]) * R[d]
+    speeds = []
+    for i, nm in enumerate(names):
+        if i == d:
+            continue
+        loss_sim = v_d / R[i] - abs(om[i])
+        loss_kin = v_d / R[i] * (1.0 - lam_in[i] / lam_in[d])
+        speeds.append({"pulley": nm, "omega_rad_s": float(om[i]), "speed_loss_rad_s": float(loss_sim),
+                       "speed_loss_creep_rad_s": float(loss_kin), "error": _rel(loss_sim, loss_kin)})
+
+    # tensioner arms
+    arms = []
+    arm_angles = {}
+    friction = False
+    for nm, tv in (summary.get("tensioners") or {}).items():
+        p = next(q for q in drive.pulleys if q.name == nm)
+        t = p.tensioner
+        phi = tv["arm_angle_mean_rad"]
+        arm_angles[nm] = phi
+        spring = t.preload_Nm - t.spring_stiffness_N_m_rad * (phi - p.arm_angle_nominal_rad)
+        F = np.array(pul[nm]["hub_load_vector_mean_N"], dtype=float)
+        r = arm_centre(p, phi) - np.array(t.pivot_m, dtype=float)
+        hub_moment = float(r[0] * F[1] - r[1] * F[0])
+        # the pulley's bearing damping torque acts on the pulley; its reaction on the arm
+        bearing = -(pul[nm].get("bearing_torque_mean_Nm") or 0.0)
+        ta = analytic.tensioners.get(nm)
+        friction = friction or t.friction_torque_Nm > 0
+        arms.append({"pulley": nm, "arm_angle_rad": phi, "arm_angle_analytic_rad": ta.arm_angle_rad if ta else None,
+                     "friction_band_rad": (list(ta.friction_band_rad) if ta and ta.friction_band_rad else None),
+                     "spring_torque_Nm": float(spring), "hub_moment_Nm": hub_moment,
+                     "bearing_reaction_Nm": float(bearing), "friction_torque_Nm": t.friction_torque_Nm,
+                     "error": abs(spring + hub_moment + bearing) / abs(spring)})
+
+    # spans against the analytic steady state
+    def span_rows(ls):
+        rows = []
+        for i, sp in enumerate(ls.spans):
+            rows.append({"from": sp.from_pulley, "to": sp.to_pulley, "tension_N": float(T_out[i]),
+                         "analytic_N": sp.tension_N, "error": _rel(T_out[i], sp.tension_N)})
+        return rows
+
+    out = {"drive": drive.name, "window_s": summary.get("window_s"), "limits": dict(LIMITS),
+           "torques": torques, "speeds": speeds, "tensioners": arms, "spans": span_rows(analytic)}
+    if friction:
+        if held is None:
+            held = layout_steady_state(held_arm_drive(drive, arm_angles))
+        out["spans_held_arm"] = span_rows(held)
+    mx = lambda rows: max((r["error"] for r in rows), default=0.0)
+    out["max_error"] = {"torque": mx(torques), "speed_loss": mx(speeds), "arm_balance": mx(arms),
+                        "span": mx(out["spans"])}
+    if friction:
+        out["max_error"]["span_held_arm"] = mx(out["spans_held_arm"])
+    # with dry friction the arm's angle (and so the spans) is the band's, compared at the held arm
+    span_key = "span_held_arm" if friction else "span"
+    out["passed"] = bool(all(out["max_error"][k] <= LIMITS[k] for k in ("torque", "speed_loss", "arm_balance"))
+                         and out["max_error"][span_key] <= LIMITS["span"])
+    return out
+
+
+def format_checks(c: dict) -> str:
+    """A fixed-width table of :func:`steady_checks` (measured against required)."""
+    lim = c["limits"]
+    pc = lambda x: f"{100 * x:8.3f} %"
+    L = [f"steady-state checks: {c['drive']}  (window {c['window_s']})",
+         f"  {'pulley':<12s}{'torque [N m]':>14s}{'R dT [N m]':>14s}{'error':>11s}   (limit {100 * lim['torque']:g} %)"]
+    for r in c["torques"]:
+        L.append(f"  {r['pulley'][:12]:<12s}{r['torque_Nm']:>14.5g}{r['tension_torque_Nm']:>14.5g}{pc(r['error']):>11s}"
+                 + ("   of the largest" if r["relative_to"] == "largest torque" else ""))
+    L.append(f"  {'pulley':<12s}{'omega':>12s}{'loss run':>12s}{'loss creep':>12s}{'error':>11s}   (limit "
+             f"{100 * lim['speed_loss']:g} %)")
+    for r in c["speeds"]:
+        L.append(f"  {r['pulley'][:12]:<12s}{r['omega_rad_s']:>12.5g}{r['speed_loss_rad_s']:>12.5g}"
+                 f"{r['speed_loss_creep_rad_s']:>12.5g}{pc(r['error']):>11s}")
+    for r in c["tensioners"]:
+        L.append(f"  tensioner {r['pulley']}: arm angle {math.degrees(r['arm_angle_rad']):.4f} deg (analytic "
+                 + (f"{math.degrees(r['arm_angle_analytic_rad']):.4f}" if r["arm_angle_analytic_rad"] is not None else "-")
+                 + " deg"
+                 + (", friction band [" + ", ".join("stop" if x is None else f"{math.degrees(x):.4f}"
+                                                    for x in r["friction_band_rad"]) + "] deg"
+                    if r["friction_band_rad"] else "") + ")")
+        L.append(f"    spring torque {r['spring_torque_Nm']:.5g} N m, hub-load moment {r['hub_moment_Nm']:.5g} N m, "
+                 f"bearing {r['bearing_reaction_Nm']:.3g} N m: imbalance {pc(r['error']).strip()} of the spring torque "
+                 f"(limit {100 * lim['arm_balance']:g} %" + (f"; dry friction up to {r['friction_torque_Nm']:g} N m"
+                                                            if r["friction_torque_Nm"] else "") + ")")
+    keys = [("spans", "analytic")] + ([("spans_held_arm", "held arm")] if "spans_held_arm" in c else [])
+    for key, label in keys:
+        L.append(f"  {'span (' + label + ')':<28s}{'run [N]':>10s}{'theory [N]':>12s}{'error':>11s}   (limit "
+                 f"{100 * lim['span']:g} %)")
+        for r in c[key]:
+            L.append(f"  {(r['from'] + ' -> ' + r['to'])[:28]:<28s}{r['tension_N']:>10.2f}{r['analytic_N']:>12.2f}"
+                     f"{pc(r['error']):>11s}")
+    L.append(f"  all checks within their limits: {'yes' if c['passed'] else 'NO'}")
+    return "\n".join(L)
+
+
+#: recorded variables a check window keeps (the per-point contact arrays and the nodes are dropped)
+_WINDOW_KEYS = ("omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "bearing_torque_Nm", "span_tension_N",
+                "hub_load_N", "hub_load_x_N", "hub_load_y_N", "slip_ratio", "arm_angle_rad", "arm_rate_rad_s",
+                "arm_torque_Nm", "arm_belt_moment_Nm")
+
+
+def window_summary(system, t0: float, y0: np.ndarray, duration: float, every: int = 2) -> dict:
+    """Continue ``system`` (a compiled drive, :func:`beltdrive.engine.build.build`) from the state
+    ``y0`` at ``t0`` for ``duration`` [s], sampling every ``every`` steps, and return the window
+    means in the layout of ``summary.json`` (``pulleys``, ``spans``, ``tensioners``).
+
+    Why: the recorded contact forces are those of the sampled state; on a short wrap the contact
+    forces come and go within a millisecond (points entering the wrap), and a mean over samples
+    1 ms apart scatters by several per cent.  Sampled every step or two, the window means are
+    those of the motion.  Only the few quantities the checks use are kept in memory.
+    """
+    from .engine import SaveAt, integrate
+    from .engine.output import contact_summary
+    from .results import Recorder
+
+    class _Light(Recorder):
+        def __call__(self, t, y):
+            rec = self.system.sample(t, y, self.bp_xi, False)
+            self.times.append(t)
+            for key in _WINDOW_KEYS:
+                if key in rec:
+                    self.data.setdefault(key, []).append(np.asarray(rec[key]))
+
+    step = system.drive.solver.step_s
+    rec = _Light(system, record_nodes=False)
+    res = integrate(system.model, system.data, y0, t0 + duration, step, SaveAt(every=every), rec, t0=t0)
+    if not res.success:
+        raise RuntimeError(f"the check window failed: {res.message}")
+    window = (t0, t0 + duration)
+    om = rec.window_mean("omega_rad_s", window)
+    tq = rec.window_mean("drive_torque_Nm", window)
+    summary = {"window_s": [t0, t0 + duration], "t_end_s": res.t, "y_end": res.y, "samples": len(rec.times),
+               "pulleys": {name: {"omega_mean_rad_s": float(om[k]), "torque_mean_Nm": float(tq[k])}
+                           for k, name in enumerate(system.names)}}
+    extra = contact_summary(system, rec, window)
+    for name, vals in extra.pop("pulleys").items():
+        summary["pulleys"][name].update(vals)
+    summary.update(extra)
+    summary["recorder"] = rec
+    return summary
