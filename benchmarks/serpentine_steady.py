@@ -13,7 +13,10 @@ Runs (one at a time, RK4, the examples' own mesh, step and window):
 Each steady run is written by :func:`beltdrive.simulation.simulate` to ``--out/NAME``
 (``results.nc``, ``summary.json``; ``beltdrive report --out/NAME`` prints its report) and
 checked by :func:`beltdrive.layout_checks.steady_checks` against
-:func:`beltdrive.layout_steady.layout_steady_state` (``beltdrive analytic``).  Writes
+:func:`beltdrive.layout_steady.layout_steady_state` (``beltdrive analytic``): once from its
+``summary.json`` (window means of samples 1 ms apart), once from a window of ``CHECK_WINDOW_S``
+continuing the run with RK4-stage-averaged samples and speeds from the angles
+(:func:`beltdrive.layout_checks.window_summary`; the required numbers).  Writes
 ``benchmarks/serpentine_steady.json`` (the checks and the wall times) and prints the tables.
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/serpentine_steady.py [--only fead] \\
@@ -36,12 +39,15 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from beltdrive.layout_checks import format_checks, steady_checks  # noqa: E402
+from beltdrive.layout_checks import format_checks, steady_checks, window_summary  # noqa: E402
 from beltdrive.layout_steady import layout_steady_state, rest_state  # noqa: E402
 from beltdrive.model import parse_drive  # noqa: E402
 from beltdrive.simulation import simulate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the check window continuing a steady run [s], and its sampling interval [s]
+CHECK_WINDOW_S = 0.1
+CHECK_INTERVAL_S = 5e-4
 EXAMPLES = {"three_pulley": ROOT / "examples" / "tensioner_three_pulley.toml",
             "fead": ROOT / "examples" / "fead_serpentine.toml"}
 
@@ -59,7 +65,17 @@ def steady_run(name: str, out: Path) -> dict:
            "status": s["status"], "wall_time_s": wall, "integration_wall_time_s": s["performance"]["wall_time_s"],
            "steps": s["performance"]["steps"], "out": str(out / name)}
     if s["status"] == "ok":
-        row["checks"] = steady_checks(drive, s, layout_steady_state(drive))
+        ls = layout_steady_state(drive)
+        # the run's own summary (samples 1 ms apart, RK4's first stage)
+        row["checks_summary"] = steady_checks(drive, s, ls)
+        # and a window continuing the run, sampled with RK4's stage averages every
+        # CHECK_INTERVAL_S, speeds from the angles (layout_checks.window_summary)
+        t1 = time.perf_counter()
+        w = window_summary(res.system, res.integration.t, res.integration.y, CHECK_WINDOW_S, CHECK_INTERVAL_S)
+        w.pop("recorder")
+        w.pop("y_end")
+        row["check_window_wall_time_s"] = time.perf_counter() - t1
+        row["checks"] = steady_checks(drive, w, ls)
     return row
 
 
@@ -137,6 +153,10 @@ def main(argv=None) -> int:
         jpath.write_text(json.dumps(results, indent=1) + "\n")
         print(f"== {name}: {row['status']}, wall {row['wall_time_s']:.0f} s")
         if "checks" in row:
+            print("-- from the run's summary.json (samples 1 ms apart):")
+            print(format_checks(row["checks_summary"]))
+            print(f"-- from a {CHECK_WINDOW_S:g} s window continuing the run (RK4-stage averages every "
+                  f"{CHECK_INTERVAL_S:g} s, speeds from the angles):")
             print(format_checks(row["checks"]))
         elif name == "speed_step":
             print(json.dumps(row, indent=1))

@@ -349,18 +349,13 @@ def test_cli_layout_errors_exit_2_and_gross_slip_exit_3(tmp_path, capsys):
     assert err.startswith("gross slip") and "pulley 'alternator'" in err
 
 
-def test_run_rejects_the_engine_only_features_with_the_field_named(tmp_path, capsys):
-    f = tmp_path / "fead.toml"
-    f.write_text(FEAD.read_text())
-    assert beltdrive_main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
-    err = capsys.readouterr().err
-    for field in ("pulleys.tensioner.tensioner",):
-        assert field in err
-    assert "not supported by the simulator yet" in err
-    assert not (tmp_path / "o").exists()
-    # a plain drive has nothing to reject
+def test_run_takes_every_feature_analytic_takes():
+    """Since the tensioner arm's dynamics are validated (tests/test_tensioner_sim.py) the
+    simulator rejects nothing that ``beltdrive analytic`` takes; a bad tensioner is rejected by
+    ``run`` with its field named there."""
     from beltdrive.model import load_drive
 
+    assert simulator_unsupported(load_drive(FEAD)) == []
     assert simulator_unsupported(load_drive(CEPON)) == []
 
 

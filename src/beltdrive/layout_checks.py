@@ -11,15 +11,24 @@ loads, tensioner arm angles) and the drive, :func:`steady_checks` evaluates:
   pulley's torque; on a pulley whose torque is below ``SMALL_TORQUE_FRACTION`` of the largest
   (free idlers and a tensioner's pulley, loaded by bearing damping only) relative to the largest,
   since a relative error of a near-zero torque measures noise;
-* **creep kinematics** of every pulley but the driver: on the stick arc the belt runs with the
+* **creep kinematics** of every pulley but the driver (required for the *driven* pulleys, those
+  with a load torque, as the issue says; reported for idlers and tensioner pulleys): on the stick arc the belt runs with the
   pulley, ``|omega_i| R_i = lam(T_in,i) Phi`` with ``Phi = |omega_d| R_d / lam(T_in,d)``, ``lam``
   the stretch of the arriving span's tension (the run's own).  The speed loss
   ``|omega_d| R_d / R_i - |omega_i|`` of the run against that of the kinematics, relative to the
   latter;
 * **tensioner balance**: the spring torque at the mean arm angle, ``preload - k (phi - phi_n)``,
-  against the moment about the pivot of the mean hub load (the contact forces' sum),
-  ``-((C - P) x F)_z`` (plus the bearing damping the pulley passes on to the arm, and, with dry
-  friction, the friction torque the band allows, reported apart);
+  against the moment about the pivot ``-((C - P) x F)_z`` of the mean hub load ``F`` (the
+  contact forces' sum, ``hub_load_vector_mean_N``), plus the bearing damping the pulley passes on
+  to the arm; with dry friction the error is the part of the imbalance beyond the friction torque
+  (the arm may rest anywhere the friction holds it).  Beside it, the moment of the hub load of
+  the run's span tensions on the straight-span geometry, ``F = S_out t_out - S_in t_in``
+  (``S = T - rho A v^2``): with the belt's bending stiffness the belt leaves a small pulley off
+  the ideal tangent and this one is off by a few per cent (3.8 % on the tensioner of
+  ``examples/tensioner_three_pulley.toml``), so it is reported, not required.  Where the window
+  means come from ``summary.json`` the hub load is the mean of samples of RK4's first stage,
+  which on a short wrap where points enter with an impact is off by a few per cent from the force
+  the steps apply; :func:`window_summary` averages the four stages;
 * **spans against** :func:`beltdrive.layout_steady.layout_steady_state` (``beltdrive
   analytic``), and, for a tensioner with dry friction (which holds the arm anywhere in a band, so
   the run's arm angle depends on its history), also against the steady state with the arm held at
@@ -37,7 +46,7 @@ import numpy as np
 from .analytic import stretch_from_tension
 
 __all__ = ["LIMITS", "SMALL_TORQUE_FRACTION", "steady_checks", "format_checks", "held_arm_drive", "arm_centre",
-           "window_summary"]
+           "window_summary", "staged_sample"]
 
 #: the issue's tolerances: torque 1 %, speed loss 3 %, arm balance 1 %, spans 1 %
 LIMITS = {"torque": 0.01, "speed_loss": 0.03, "arm_balance": 0.01, "span": 0.01}
@@ -85,7 +94,7 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
     a tensioner has dry friction).  Returns a dict of rows per check and ``passed`` (every
     required check within :data:`LIMITS`); ``max_error`` per check.
     """
-    from .layout_steady import layout_steady_state
+    from .layout_steady import hub_loads, layout_path, layout_steady_state
 
     if analytic is None:
         analytic = layout_steady_state(drive)
@@ -125,7 +134,8 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
         loss_sim = v_d / R[i] - abs(om[i])
         loss_kin = v_d / R[i] * (1.0 - lam_in[i] / lam_in[d])
         speeds.append({"pulley": nm, "omega_rad_s": float(om[i]), "speed_loss_rad_s": float(loss_sim),
-                       "speed_loss_creep_rad_s": float(loss_kin), "error": _rel(loss_sim, loss_kin)})
+                       "speed_loss_creep_rad_s": float(loss_kin), "error": _rel(loss_sim, loss_kin),
+                       "required": route[i].drive.kind in ("torque", "speed_torque")})
 
     # tensioner arms
     arms = []
@@ -137,9 +147,20 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
         phi = tv["arm_angle_mean_rad"]
         arm_angles[nm] = phi
         spring = t.preload_Nm - t.spring_stiffness_N_m_rad * (phi - p.arm_angle_nominal_rad)
-        F = np.array(pul[nm]["hub_load_vector_mean_N"], dtype=float)
         r = arm_centre(p, phi) - np.array(t.pivot_m, dtype=float)
+        # the hub load of the run's span tensions at the arm's mean position
+        path = layout_path(drive, {nm: phi})
+        k = route.index(p)
+        Phi = v_d / lam_in[d]
+        S = T_out - b.density_kg_m3 * b.area_m2 * Phi ** 2 * np.asarray(
+            stretch_from_tension(np.maximum(T_out, 0.0), EA), dtype=float)
+        F = hub_loads(path, S)[k]
         hub_moment = float(r[0] * F[1] - r[1] * F[0])
+        Fs = pul[nm].get("hub_load_vector_mean_N")
+        sampled = float(r[0] * Fs[1] - r[1] * Fs[0]) if Fs is not None else None
+        # the balance with the contact forces' hub load (the force of the belt on the pulley); the
+        # spans' hub load is reported beside it
+        moment = sampled if sampled is not None else hub_moment
         # the pulley's bearing damping torque acts on the pulley; its reaction on the arm
         bearing = -(pul[nm].get("bearing_torque_mean_Nm") or 0.0)
         ta = analytic.tensioners.get(nm)
@@ -147,8 +168,11 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
         arms.append({"pulley": nm, "arm_angle_rad": phi, "arm_angle_analytic_rad": ta.arm_angle_rad if ta else None,
                      "friction_band_rad": (list(ta.friction_band_rad) if ta and ta.friction_band_rad else None),
                      "spring_torque_Nm": float(spring), "hub_moment_Nm": hub_moment,
+                     "hub_moment_sampled_Nm": sampled,
                      "bearing_reaction_Nm": float(bearing), "friction_torque_Nm": t.friction_torque_Nm,
-                     "error": abs(spring + hub_moment + bearing) / abs(spring)})
+                     "imbalance_Nm": float(spring + moment + bearing),
+                     # dry friction holds any imbalance up to its torque: the error is what exceeds it
+                     "error": max(0.0, abs(spring + moment + bearing) - t.friction_torque_Nm) / abs(spring)})
 
     # spans against the analytic steady state
     def span_rows(ls):
@@ -165,7 +189,8 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
             held = layout_steady_state(held_arm_drive(drive, arm_angles))
         out["spans_held_arm"] = span_rows(held)
     mx = lambda rows: max((r["error"] for r in rows), default=0.0)
-    out["max_error"] = {"torque": mx(torques), "speed_loss": mx(speeds), "arm_balance": mx(arms),
+    out["max_error"] = {"torque": mx(torques), "speed_loss": mx([r for r in speeds if r["required"]]),
+                        "speed_loss_all": mx(speeds), "arm_balance": mx(arms),
                         "span": mx(out["spans"])}
     if friction:
         out["max_error"]["span_held_arm"] = mx(out["spans_held_arm"])
@@ -189,7 +214,7 @@ def format_checks(c: dict) -> str:
              f"{100 * lim['speed_loss']:g} %)")
     for r in c["speeds"]:
         L.append(f"  {r['pulley'][:12]:<12s}{r['omega_rad_s']:>12.5g}{r['speed_loss_rad_s']:>12.5g}"
-                 f"{r['speed_loss_creep_rad_s']:>12.5g}{pc(r['error']):>11s}")
+                 f"{r['speed_loss_creep_rad_s']:>12.5g}{pc(r['error']):>11s}" + ("" if r["required"] else "   (not loaded)"))
     for r in c["tensioners"]:
         L.append(f"  tensioner {r['pulley']}: arm angle {math.degrees(r['arm_angle_rad']):.4f} deg (analytic "
                  + (f"{math.degrees(r['arm_angle_analytic_rad']):.4f}" if r["arm_angle_analytic_rad"] is not None else "-")
@@ -197,8 +222,11 @@ def format_checks(c: dict) -> str:
                  + (", friction band [" + ", ".join("stop" if x is None else f"{math.degrees(x):.4f}"
                                                     for x in r["friction_band_rad"]) + "] deg"
                     if r["friction_band_rad"] else "") + ")")
-        L.append(f"    spring torque {r['spring_torque_Nm']:.5g} N m, hub-load moment {r['hub_moment_Nm']:.5g} N m, "
-                 f"bearing {r['bearing_reaction_Nm']:.3g} N m: imbalance {pc(r['error']).strip()} of the spring torque "
+        L.append(f"    spring torque {r['spring_torque_Nm']:.5g} N m, hub-load moment "
+                 + (f"{r['hub_moment_sampled_Nm']:.5g} N m (from the spans' tensions {r['hub_moment_Nm']:.5g}), "
+                    if r["hub_moment_sampled_Nm"] is not None else f"(spans) {r['hub_moment_Nm']:.5g} N m, ")
+                 + f"bearing {r['bearing_reaction_Nm']:.3g} N m: imbalance {r['imbalance_Nm']:.4g} N m, "
+                 + ("beyond the dry friction " if r["friction_torque_Nm"] else "") + f"{pc(r['error']).strip()} of the spring torque "
                  f"(limit {100 * lim['arm_balance']:g} %" + (f"; dry friction up to {r['friction_torque_Nm']:g} N m"
                                                             if r["friction_torque_Nm"] else "") + ")")
     keys = [("spans", "analytic")] + ([("spans_held_arm", "held arm")] if "spans_held_arm" in c else [])
@@ -212,48 +240,86 @@ def format_checks(c: dict) -> str:
     return "\n".join(L)
 
 
-#: recorded variables a check window keeps (the per-point contact arrays and the nodes are dropped)
-_WINDOW_KEYS = ("omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "bearing_torque_Nm", "span_tension_N",
+#: the recorded variables a check window keeps (the per-point contact arrays and the nodes are
+#: dropped); ``_STAGED``: those averaged over RK4's stages (forces and what depends on them)
+_WINDOW_KEYS = ("theta_rad", "omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "bearing_torque_Nm", "span_tension_N",
                 "hub_load_N", "hub_load_x_N", "hub_load_y_N", "slip_ratio", "arm_angle_rad", "arm_rate_rad_s",
                 "arm_torque_Nm", "arm_belt_moment_Nm")
+_STAGED = ("drive_torque_Nm", "belt_torque_Nm", "bearing_torque_Nm", "span_tension_N", "hub_load_N",
+           "hub_load_x_N", "hub_load_y_N", "arm_torque_Nm", "arm_belt_moment_Nm")
 
 
-def window_summary(system, t0: float, y0: np.ndarray, duration: float, every: int = 2) -> dict:
+def staged_sample(system, t: float, y: np.ndarray, h: float) -> dict:
+    """The recorded quantities of the RK4 step of length ``h`` from (t, y) as the step applies them:
+    the forces (:data:`_STAGED`) averaged over the four stages with RK4's weights (1, 2, 2, 1)/6
+    (the step changes every velocity by h times that average), the rest at (t, y).  Evaluated on a
+    probe of the system's data (the run is left as it is)."""
+    from dataclasses import replace
+
+    probe = replace(system, data=system.data.probe())
+    bp = np.array([0.5])
+    out = {}
+    yk, tk, ks = y, t, []
+    for i, (w, c) in enumerate(((1.0, 0.5), (2.0, 0.5), (2.0, 1.0), (1.0, None))):
+        rec = probe.sample(tk, yk, bp, False)
+        if i == 0:
+            out = {k: np.asarray(rec[k], dtype=float) for k in _WINDOW_KEYS if k in rec}
+            for k in _STAGED:
+                if k in out:
+                    out[k] = out[k] / 6.0
+        else:
+            for k in _STAGED:
+                if k in out:
+                    out[k] = out[k] + w / 6.0 * np.asarray(rec[k], dtype=float)
+        if c is not None:
+            ks.append(probe.rhs(tk, yk))
+            yk = y + c * h * ks[-1]
+            tk = t + c * h
+    return out
+
+
+def window_summary(system, t0: float, y0: np.ndarray, duration: float, interval_s: float = 1e-3) -> dict:
     """Continue ``system`` (a compiled drive, :func:`beltdrive.engine.build.build`) from the state
-    ``y0`` at ``t0`` for ``duration`` [s], sampling every ``every`` steps, and return the window
-    means in the layout of ``summary.json`` (``pulleys``, ``spans``, ``tensioners``).
+    ``y0`` at ``t0`` for ``duration`` [s], sampling every ``interval_s`` with
+    :func:`staged_sample`, and return the window means in the layout of ``summary.json``
+    (``pulleys``, ``spans``, ``tensioners``; also ``y_end`` and ``recorder``).
 
-    Why: the recorded contact forces are those of the sampled state; on a short wrap the contact
-    forces come and go within a millisecond (points entering the wrap), and a mean over samples
-    1 ms apart scatters by several per cent.  Sampled every step or two, the window means are
-    those of the motion.  Only the few quantities the checks use are kept in memory.
+    Why the stages: a sample of a run is RK4's first stage at the output time, and on a wrap where
+    points enter with an impact the contact forces of the other three stages differ from it
+    systematically: the mean of sampled contact forces (hub loads, a speed-driven pulley's joint
+    torque) is then off by a few per cent from the force the steps apply (which the pulleys' and
+    the arm's momentum balance hold), while the staged mean is that force.
     """
     from .engine import SaveAt, integrate
     from .engine.output import contact_summary
     from .results import Recorder
 
-    class _Light(Recorder):
-        def __call__(self, t, y):
-            rec = self.system.sample(t, y, self.bp_xi, False)
-            self.times.append(t)
-            for key in _WINDOW_KEYS:
-                if key in rec:
-                    self.data.setdefault(key, []).append(np.asarray(rec[key]))
-
     step = system.drive.solver.step_s
-    rec = _Light(system, record_nodes=False)
-    res = integrate(system.model, system.data, y0, t0 + duration, step, SaveAt(every=every), rec, t0=t0)
+
+    class _Staged(Recorder):
+        def __call__(self, t, y):
+            rec = staged_sample(self.system, t, y, step)
+            self.times.append(t)
+            for key, val in rec.items():
+                self.data.setdefault(key, []).append(val)
+
+    rec = _Staged(system, record_nodes=False)
+    res = integrate(system.model, system.data, y0, t0 + duration, step, SaveAt.interval(interval_s, step), rec, t0=t0)
     if not res.success:
         raise RuntimeError(f"the check window failed: {res.message}")
     window = (t0, t0 + duration)
-    om = rec.window_mean("omega_rad_s", window)
+    # the mean speed over the window from the angles at its ends (exact, where a mean of sampled
+    # speeds scatters with the pulleys' torsional vibration)
+    th = rec.data["theta_rad"]
+    om = (th[-1] - th[0]) / (rec.times[-1] - rec.times[0])
     tq = rec.window_mean("drive_torque_Nm", window)
-    summary = {"window_s": [t0, t0 + duration], "t_end_s": res.t, "y_end": res.y, "samples": len(rec.times),
+    summary = {"window_s": [t0, t0 + duration], "t_end_s": res.t, "samples": len(rec.times),
                "pulleys": {name: {"omega_mean_rad_s": float(om[k]), "torque_mean_Nm": float(tq[k])}
                            for k, name in enumerate(system.names)}}
     extra = contact_summary(system, rec, window)
     for name, vals in extra.pop("pulleys").items():
         summary["pulleys"][name].update(vals)
     summary.update(extra)
+    summary["y_end"] = res.y
     summary["recorder"] = rec
     return summary

@@ -136,7 +136,9 @@ def _drive_of(ds):
 
 
 def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> dict:
-    """Verification numbers of a two-pulley run written by ``beltdrive run``.
+    """Verification numbers of a run written by ``beltdrive run``: a two-pulley drive's tensions
+    and speed loss against creep theory; any other layout (or a drive with a tensioner), the
+    checks of :func:`beltdrive.layout_checks.steady_checks` from ``summary.json`` (``layout_checks``).
 
     The drive is read from the results file (``drive_json`` attribute) unless
     ``drive_file`` is given.
@@ -190,6 +192,15 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             "speed_loss_creep_small_strain_rad_s": loss_lin,
         })
     rep["max_penetration_m"] = (summary.get("contact") or {}).get("max_penetration_m")
+    if spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok":
+        # any other layout: the steady-state checks against creep theory (beltdrive analytic)
+        from .analytic import AnalyticError
+        from .layout_checks import steady_checks
+
+        try:
+            rep["layout_checks"] = steady_checks(drive, summary)
+        except (AnalyticError, KeyError, ValueError) as exc:  # no analytic steady state for it
+            rep["layout_checks_error"] = str(exc)
     zones = {}
     scatter = {}
     for k, name in enumerate(names):
@@ -227,6 +238,12 @@ def format_report(rep: dict) -> str:
     perf = rep["performance"]
     row("wall time", perf["wall_time_s"], "s")
     row("steps", perf["steps"])
+    if "layout_checks" in rep:
+        from .layout_checks import format_checks
+
+        lines.extend("  " + ln for ln in format_checks(rep["layout_checks"]).splitlines())
+    elif "layout_checks_error" in rep:
+        lines.append(f"  steady-state checks: no analytic steady state ({rep['layout_checks_error']})")
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
