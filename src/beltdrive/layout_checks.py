@@ -10,7 +10,10 @@ loads, tensioner arm angles) and the drive, :func:`steady_checks` evaluates:
   belt's torque on a pulley, :mod:`beltdrive.layout_steady`).  The error is relative to the
   pulley's torque; on a pulley whose torque is below ``SMALL_TORQUE_FRACTION`` of the largest
   (free idlers and a tensioner's pulley, loaded by bearing damping only) relative to the largest,
-  since a relative error of a near-zero torque measures noise;
+  since a relative error of a near-zero torque measures noise.  A speed-driven pulley's torque is
+  its joint torque, which comes from its contact forces: where points enter its wrap with an
+  impact, its samples carry rare large spikes and a window mean of a hundred samples scatters by
+  several per cent (tests/test_tensioner_sim.py);
 * **creep kinematics** of every pulley but the driver (required for the *driven* pulleys, those
   with a load torque, as the issue says; reported for idlers and tensioner pulleys): on the stick arc the belt runs with the
   pulley, ``|omega_i| R_i = lam(T_in,i) Phi`` with ``Phi = |omega_d| R_d / lam(T_in,d)``, ``lam``
