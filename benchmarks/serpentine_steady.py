@@ -6,7 +6,7 @@ Runs (one at a time, RK4, the examples' own mesh, step and window):
 * ``three_pulley``: ``examples/tensioner_three_pulley.toml``;
 * ``fead``: ``examples/fead_serpentine.toml``;
 * ``speed_step``: the three-pulley example with the driver's speed stepped from 60 to 80 rad/s
-  (a 10 ms ramp at ``--step-at``), the arm angle against time drawn to
+  (a 10 ms ramp at 0.45 s, run to 0.75 s), the arm angle against time drawn to
   ``benchmarks/tensioner_speed_step.png``, the swing and the settling measured against the
   analytic arm angles before and after.
 
@@ -76,18 +76,20 @@ def steady_run(name: str, out: Path) -> dict:
         w.pop("y_end")
         row["check_window_wall_time_s"] = time.perf_counter() - t1
         row["checks"] = steady_checks(drive, w, ls)
+        row["check_window_summary"] = json.loads(json.dumps(w, default=float))
     return row
 
 
-def speed_step_run(out: Path, step_at: float = 0.5, t_end: float = 0.9) -> dict:
+def speed_step_run(out: Path, step_at: float = 0.45, t_end: float = 0.75, ramp_s: float = 0.3) -> dict:
     """The three-pulley example, the driver's speed 60 -> 80 rad/s in 10 ms at ``step_at``: the arm's
     swing and its settling against the analytic arm angles at both speeds."""
     data = tomllib.loads(EXAMPLES["three_pulley"].read_text())
     w0, w1 = 60.0, 80.0
     data["pulleys"][0]["drive"] = {"kind": "speed", "profile": {
-        "type": "table", "time_s": [0.0, 0.3, step_at, step_at + 0.01], "value": [0.0, w0, w0, w1]}}
+        "type": "table", "time_s": [0.0, ramp_s, step_at, step_at + 0.01], "value": [0.0, w0, w0, w1]}}
     data["solver"]["t_end_s"] = t_end
-    data["output"] = {"window_s": [t_end - 0.1, t_end]}
+    tail = min(0.1, 0.5 * (t_end - step_at))
+    data["output"] = {"window_s": [t_end - tail, t_end]}
     drive = parse_drive(data, name="tensioner_speed_step")
     before = json.loads(json.dumps(data))
     before["pulleys"][0]["drive"] = {"kind": "speed", "profile": {"type": "constant", "value": w0}}
@@ -96,13 +98,13 @@ def speed_step_run(out: Path, step_at: float = 0.5, t_end: float = 0.9) -> dict:
     t0 = time.perf_counter()
     res = simulate(drive, out_dir=out / "speed_step", progress=False)
     wall = time.perf_counter() - t0
-    rec = res.recorder
-    t = np.asarray(rec.times)
-    phi = np.stack(rec.data["arm_angle_rad"])[:, 0]
-    pre = (t >= step_at - 0.1) & (t < step_at)
+    ds = res.recorder.dataset()  # the whole run, read back from results.nc
+    t = np.asarray(ds["time"].values, dtype=float)
+    phi = np.asarray(ds["arm_angle_rad"].values, dtype=float)[:, 0]
+    pre = (t >= step_at - min(0.1, 0.5 * step_at)) & (t < step_at)
     post = t >= step_at
     swing = float(np.max(np.abs(phi[post] - phi[pre].mean())))
-    end = t >= t_end - 0.1
+    end = t >= t_end - tail
     dev = np.abs(phi - phi[end].mean())
     band = 0.05 * swing  # settled: within 5 % of the swing of the final angle for good
     outside = np.flatnonzero(post & (dev > band))
