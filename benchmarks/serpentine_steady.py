@@ -6,7 +6,7 @@ Runs (one at a time, RK4, the examples' own mesh, step and window):
 * ``three_pulley``: ``examples/tensioner_three_pulley.toml``;
 * ``fead``: ``examples/fead_serpentine.toml``;
 * ``speed_step``: the three-pulley example with the driver's speed stepped from 60 to 80 rad/s
-  (a 10 ms ramp at 0.45 s, run to 0.75 s), the arm angle against time drawn to
+  (a 10 ms ramp at 0.45 s, run to 1.2 s), the arm angle against time drawn to
   ``benchmarks/tensioner_speed_step.png``, the swing and the settling measured against the
   analytic arm angles before and after.
 
@@ -80,7 +80,7 @@ def steady_run(name: str, out: Path) -> dict:
     return row
 
 
-def speed_step_run(out: Path, step_at: float = 0.45, t_end: float = 0.75, ramp_s: float = 0.3) -> dict:
+def speed_step_run(out: Path, step_at: float = 0.45, t_end: float = 1.2, ramp_s: float = 0.3) -> dict:
     """The three-pulley example, the driver's speed 60 -> 80 rad/s in 10 ms at ``step_at``: the arm's
     swing and its settling against the analytic arm angles at both speeds."""
     data = tomllib.loads(EXAMPLES["three_pulley"].read_text())
