@@ -34,13 +34,12 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import json
+import math
 import tomllib
 from pathlib import Path
 
 import numpy as np
-
-import math
-
 import pytest
 
 from beltdrive.analytic import tension_from_stretch
@@ -317,3 +316,32 @@ def test_run_rejects_a_tensioner_without_equilibrium_with_the_field_named(tmp_pa
     assert "pulleys.tensioner.tensioner.angle_range_rad" in err and "no equilibrium" in err
     assert "Traceback" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_run_takes_a_tensioner_and_report_prints_the_layout_checks(tmp_path, capsys):
+    """``beltdrive run`` on the three-pulley example (30 elements, 6 ms) writes the arm's
+    variables; ``beltdrive report`` prints the steady-state checks against the analytic layout
+    (their values after 6 ms are not steady: only that they are there)."""
+    from beltdrive.toml_writer import dumps
+
+    d = copy.deepcopy(EXAMPLE)
+    d["belt"]["elements"] = 30
+    d["solver"].update(step_s=5e-6, t_end_s=0.006, output_interval_s=1e-3)
+    d["output"] = {"window_s": [0.003, 0.006]}
+    f = tmp_path / "t.toml"
+    f.write_text(dumps(d))
+    out = tmp_path / "o"
+    assert beltdrive_main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    p = summary["pulleys"]["tensioner"]
+    assert abs(p["tensioner_arm_angle_mean_rad"] - summary["tensioners"]["tensioner"]["arm_angle_mean_rad"]) == 0.0
+    assert {"tensioner_arm_torque_mean_Nm", "tensioner_arm_belt_moment_mean_Nm"} <= set(p)
+    import xarray as xr
+
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert ds["arm_angle_rad"].dims == ("time", "tensioner") and ds["arm_angle_rad"].attrs["units"] == "rad"
+        assert list(ds["tensioner"].values) == ["tensioner"]
+    capsys.readouterr()
+    assert beltdrive_main(["report", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "steady-state checks: tensioner_three_pulley" in text and "tensioner tensioner: arm angle" in text
