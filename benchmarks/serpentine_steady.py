@@ -5,6 +5,8 @@ Runs (one at a time, RK4, the examples' own mesh, step and window):
 
 * ``three_pulley``: ``examples/tensioner_three_pulley.toml``;
 * ``fead``: ``examples/fead_serpentine.toml``;
+* ``fead_rest`` (not in the default set): the FEAD at rest with its belt's bending stiffness and
+  with a hundredth of it, against the analytic rest state (the bending stiffness's offset);
 * ``speed_step``: the three-pulley example with the driver's speed stepped from 60 to 80 rad/s
   (a 10 ms ramp at 0.45 s, run to 1.2 s), the arm angle against time drawn to
   ``benchmarks/tensioner_speed_step.png``, the swing and the settling measured against the
@@ -118,6 +120,37 @@ def speed_step_run(out: Path, step_at: float = 0.45, t_end: float = 1.2, ramp_s:
             "plot": "benchmarks/tensioner_speed_step.png"}
 
 
+def fead_rest(ei_factor: float, t_end: float = 0.06) -> dict:
+    """``examples/fead_serpentine.toml`` at rest (crankshaft held at 0, loads off, the arm's dry
+    friction off) from its rest state, the belt's bending stiffness times ``ei_factor``: where the
+    arm and the spans settle against :func:`beltdrive.layout_steady.rest_state` (which has no
+    bending stiffness)."""
+    from beltdrive.engine import SaveAt, build, integrate
+    from beltdrive.results import Recorder
+
+    d = tomllib.loads(EXAMPLES["fead"].read_text())
+    d["belt"]["inertia_m4"] *= ei_factor
+    d["pulleys"][1]["tensioner"]["friction_torque_Nm"] = 0.0
+    for p in d["pulleys"]:
+        if p["name"] == "crank":
+            p["drive"] = {"kind": "speed", "profile": {"type": "constant", "value": 0.0}}
+        elif "drive" in p:
+            p["drive"] = {"kind": "free"}
+    drive = parse_drive(d)
+    rs = rest_state(drive)
+    s = build(drive)
+    rec = Recorder(s, record_nodes=False)
+    t0 = time.perf_counter()
+    res = integrate(s.model, s.data, s.y0, t_end, drive.solver.step_s, SaveAt.interval(1e-3, drive.solver.step_s), rec)
+    t = np.asarray(rec.times)
+    late = t >= t_end - 0.02
+    phi = np.stack(rec.data["arm_angle_rad"])[late, 0]
+    sp = np.stack(rec.data["span_tension_N"])[late]
+    return {"ei_factor": ei_factor, "status": res.message, "wall_time_s": time.perf_counter() - t0,
+            "rest_arm_angle_deg": math.degrees(rs.arm_angle_rad), "rest_tension_N": rs.tension_N,
+            "arm_angle_deg": math.degrees(float(phi.mean())), "span_tension_N": [float(x) for x in sp.mean(axis=0)]}
+
+
 def _plot_step(t, phi, step_at, phi_0, phi_1, path: Path) -> None:
     import matplotlib
 
@@ -140,15 +173,19 @@ def _plot_step(t, phi, step_at, phi_0, phi_1, path: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--only", choices=["three_pulley", "fead", "speed_step"], action="append")
+    ap.add_argument("--only", choices=["three_pulley", "fead", "speed_step", "fead_rest"], action="append")
     ap.add_argument("--out", default="out/serpentine")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "serpentine_steady.json"))
     args = ap.parse_args(argv)
     out = Path(args.out)
     jpath = Path(args.json)
     results = json.loads(jpath.read_text()) if jpath.is_file() else {}
-    for name in args.only or ["three_pulley", "fead", "speed_step"]:
-        row = speed_step_run(out) if name == "speed_step" else steady_run(name, out)
+    for name in args.only or ["three_pulley", "fead", "speed_step"]:  # fead_rest: --only
+        if name == "fead_rest":
+            row = {"status": "ok", "runs": [fead_rest(1.0), fead_rest(0.01)]}
+            row["wall_time_s"] = sum(r["wall_time_s"] for r in row["runs"])
+        else:
+            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out)
         results[name] = row
         results.setdefault("machine", {})[name] = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                                                    "load_average": os.getloadavg()[0], "cpus": os.cpu_count()}
@@ -160,7 +197,7 @@ def main(argv=None) -> int:
             print(f"-- from a {CHECK_WINDOW_S:g} s window continuing the run (RK4-stage averages every "
                   f"{CHECK_INTERVAL_S:g} s, speeds from the angles):")
             print(format_checks(row["checks"]))
-        elif name == "speed_step":
+        elif name in ("speed_step", "fead_rest"):
             print(json.dumps(row, indent=1))
     return 0
 
