@@ -22,23 +22,10 @@ def _lexmin_row(T, rows, cvals, n, z0_row):
     if rows.shape[0] == 1:
         return rows[0]
     m = T.shape[1]
-    q = T[:, m - 1]
-    v = q[rows]
-    ratios = v / cvals
-    k = np.argmin(ratios)
-    tol = LEMKE_TIE_TOL * np.abs(q).max()
-    sel = (v - cvals * ratios[k]) <= tol
-    sel[k] = True
-    if sel.sum() == 1:
-        return rows[k]
-    rows = rows[sel]
-    cvals = cvals[sel]
-    if z0_row >= 0:
-        for r in rows:
-            if r == z0_row:
-                return z0_row
-    for j in range(n):
-        col = T[:, j]
+    # the columns in turn: the right-hand side q (column m - 1), then 0 .. n - 1; after q, the
+    # z0 row wins a tie
+    for jj in range(n + 1):
+        col = T[:, m - 1] if jj == 0 else T[:, jj - 1]
         v = col[rows]
         ratios = v / cvals
         k = np.argmin(ratios)
@@ -49,6 +36,10 @@ def _lexmin_row(T, rows, cvals, n, z0_row):
             return rows[k]
         rows = rows[sel]
         cvals = cvals[sel]
+        if jj == 0 and z0_row >= 0:
+            for r in rows:
+                if r == z0_row:
+                    return z0_row
     return rows[np.argmin(T[rows, m - 1] / cvals)]
 
 

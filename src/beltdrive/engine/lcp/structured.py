@@ -389,6 +389,9 @@ def structured_basis_solve(basis, geo):
         # U_b Phi_b (rho_j^T f_j) for j on body b.  Woodbury:
         # G_FF^-1 V = C^-1 V - Y (Phi^-1 + U^T Y)^-1 U^T C^-1 V with Y = C^-1 U.
         if r_:
+            # the body term of single point q in Woodbury column c2 (0 off the column's body),
+            # computed once for B here and for D below
+            PS = np.zeros((r_, nS))
             for c2 in range(r_):
                 bb = ksb[c2]
                 e = kse[c2]
@@ -396,6 +399,7 @@ def structured_basis_solve(basis, geo):
                     j = Sl[q]
                     if kb[j] == bb:
                         sj = _phi_rho(Phi, bb, e, rhox, rhoy, j, fx[q], fy[q])
+                        PS[c2, q] = sj
                         for r in range(nF):
                             Bx[r, q] += sj * CR[r, nS + 2 + c2]
                             By[r, q] += sj * CR[r, nS + 2 + r_ + c2]
@@ -454,11 +458,9 @@ def structured_basis_solve(basis, geo):
             D = -Sol
             for c2 in range(r_):
                 bb = ksb[c2]
-                e = kse[c2]
                 for q in range(nS):
-                    j = Sl[q]
-                    if kb[j] == bb:
-                        D[c2, q] += _phi_rho(Phi, bb, e, rhox, rhoy, j, fx[q], fy[q])
+                    if kb[Sl[q]] == bb:
+                        D[c2, q] += PS[c2, q]
         Zx[:, :] = Bx
         Zy[:, :] = By
     # Schur complement on the single points: S u = rS - e^T G_SF z_a
@@ -499,31 +501,54 @@ def structured_basis_solve(basis, geo):
                 for e in range(nd):
                     for col in range(nS + 1):
                         qk[bb, e, col] += rhox[i, e] * Zx[r, col] + rhoy[i, e] * Zy[r, col]
+        # rho_j^T f_q of each single column (the generalised force of its unit force)
+        rf = np.empty((nS, nd))
+        for q in range(nS):
+            j = Sl[q]
+            for f in range(nd):
+                rf[q, f] = rhox[j, f] * fx[q] + rhoy[j, f] * fy[q]
         er = np.empty(nd)
+        pe = np.empty((nd, nd))  # Phi_b[e, f] er[e] of row a
         for a in range(nS):
             i = Sl[a]
             bb = kb[i]
             mv = movable[bb]
+            ia = idx[i]
             for e in range(nd):
                 er[e] = ex[a] * rhox[i, e] + ey[a] * rhoy[i, e]
-            for q in range(nS):
-                j = Sl[q]
-                g = cc[idx[i], idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
-                if mv and kb[j] == bb:
-                    for e in range(nd):
-                        for f in range(nd):
-                            g += Phi[bb, e, f] * er[e] * (rhox[j, f] * fx[q] + rhoy[j, f] * fy[q])
-                g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
-                if mv:
-                    for e in range(nd):
-                        for f in range(nd):
-                            g -= Phi[bb, e, f] * er[e] * qk[bb, f, q]
-                Sm[a, q] = g
+            for e in range(nd):
+                for f in range(nd):
+                    pe[e, f] = Phi[bb, e, f] * er[e]
+            Sa = Sm[a]
+            if mv and nd == 1:  # one coordinate per body: the rank-one term, scalar
+                p00 = pe[0, 0]
+                for q in range(nS):
+                    j = Sl[q]
+                    g = cc[ia, idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
+                    if kb[j] == bb:
+                        g += p00 * rf[q, 0]
+                    g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
+                    g -= p00 * qk[bb, 0, q]
+                    Sa[q] = g
+            else:
+                for q in range(nS):
+                    j = Sl[q]
+                    g = cc[ia, idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
+                    if mv and kb[j] == bb:
+                        for e in range(nd):
+                            for f in range(nd):
+                                g += pe[e, f] * rf[q, f]
+                    g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
+                    if mv:
+                        for e in range(nd):
+                            for f in range(nd):
+                                g -= pe[e, f] * qk[bb, f, q]
+                    Sa[q] = g
             v = ex[a] * Px[a, nS] + ey[a] * Py[a, nS]
             if mv:
                 for e in range(nd):
                     for f in range(nd):
-                        v += Phi[bb, e, f] * er[e] * qk[bb, f, nS]
+                        v += pe[e, f] * qk[bb, f, nS]
             rhs[a] -= v
         ok_, u = _small_solve(Sm, rhs)
         if not ok_:
