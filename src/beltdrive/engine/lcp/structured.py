@@ -519,7 +519,6 @@ def structured_basis_solve(basis, geo):
             for e in range(nd):
                 for f in range(nd):
                     pe[e, f] = Phi[bb, e, f] * er[e]
-            Sa = Sm[a]
             if mv and nd == 1:  # one coordinate per body: the rank-one term, scalar
                 p00 = pe[0, 0]
                 for q in range(nS):
@@ -529,7 +528,7 @@ def structured_basis_solve(basis, geo):
                         g += p00 * rf[q, 0]
                     g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
                     g -= p00 * qk[bb, 0, q]
-                    Sa[q] = g
+                    Sm[a, q] = g
             else:
                 for q in range(nS):
                     j = Sl[q]
@@ -543,7 +542,7 @@ def structured_basis_solve(basis, geo):
                         for e in range(nd):
                             for f in range(nd):
                                 g -= pe[e, f] * qk[bb, f, q]
-                    Sa[q] = g
+                    Sm[a, q] = g
             v = ex[a] * Px[a, nS] + ey[a] * Py[a, nS]
             if mv:
                 for e in range(nd):
