@@ -23,7 +23,10 @@ demo: $(STAMP)
 # `pytest` stays serial.
 TEST_WORKERS ?= 2
 
+# The kernels are loaded or compiled once first (python -m beltdrive.kernel_cache), so that the
+# workers (and the Dask workers of the sweep tests) load them instead of all compiling at once.
 test: $(STAMP)
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python -m beltdrive.kernel_cache
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 \
 		$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile --durations=15
 

@@ -117,3 +117,35 @@ def prepare(system, announce: bool = True) -> dict:
         pass  # compiled all the same; the run itself meets the failure and reports it
     elapsed = time.perf_counter() - start
     return {"compile_time_s": elapsed, "kernels_compiled": _misses() > before}
+
+
+def warm(examples: tuple[str, ...] = ("cepon2009_steady.toml", "cepon2009_moreau.toml")) -> float:
+    """Load or compile the kernels of both integrators once, on the examples' drives with a
+    coarse mesh (Numba specialises on types, not sizes); returns the time taken [s].
+
+    ``make test`` calls this (``python -m beltdrive.kernel_cache``) before it spreads the suite
+    over several processes, so that they load the kernels instead of all compiling them at once.
+    """
+    import tomllib
+    from pathlib import Path
+
+    from .engine.build import build
+    from .model import parse_drive
+
+    start = time.perf_counter()
+    root = Path(__file__).resolve().parents[2] / "examples"
+    for name in examples:
+        data = tomllib.loads((root / name).read_text())
+        data["belt"]["elements"] = 8
+        drive = parse_drive(data)
+        system = build(drive)
+        if drive.solver.integrator == "moreau_jean":
+            from .engine.moreau_system import with_moreau
+
+            system = with_moreau(system)
+        prepare(system)
+    return time.perf_counter() - start
+
+
+if __name__ == "__main__":
+    print(f"kernels ready in {warm():.1f} s")
