@@ -519,30 +519,19 @@ def structured_basis_solve(basis, geo):
             for e in range(nd):
                 for f in range(nd):
                     pe[e, f] = Phi[bb, e, f] * er[e]
-            if mv and nd == 1:  # one coordinate per body: the rank-one term, scalar
-                p00 = pe[0, 0]
-                for q in range(nS):
-                    j = Sl[q]
-                    g = cc[ia, idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
-                    if kb[j] == bb:
-                        g += p00 * rf[q, 0]
-                    g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
-                    g -= p00 * qk[bb, 0, q]
-                    Sm[a, q] = g
-            else:
-                for q in range(nS):
-                    j = Sl[q]
-                    g = cc[ia, idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
-                    if mv and kb[j] == bb:
-                        for e in range(nd):
-                            for f in range(nd):
-                                g += pe[e, f] * rf[q, f]
-                    g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
-                    if mv:
-                        for e in range(nd):
-                            for f in range(nd):
-                                g -= pe[e, f] * qk[bb, f, q]
-                    Sm[a, q] = g
+            for q in range(nS):
+                j = Sl[q]
+                g = cc[ia, idx[j]] * (ex[a] * fx[q] + ey[a] * fy[q])
+                if mv and kb[j] == bb:
+                    for e in range(nd):
+                        for f in range(nd):
+                            g += pe[e, f] * rf[q, f]
+                g -= ex[a] * Px[a, q] + ey[a] * Py[a, q]
+                if mv:
+                    for e in range(nd):
+                        for f in range(nd):
+                            g -= pe[e, f] * qk[bb, f, q]
+                Sm[a, q] = g
             v = ex[a] * Px[a, nS] + ey[a] * Py[a, nS]
             if mv:
                 for e in range(nd):
