@@ -54,9 +54,14 @@ EXAMPLES = {"three_pulley": ROOT / "examples" / "tensioner_three_pulley.toml",
             "fead": ROOT / "examples" / "fead_serpentine.toml"}
 
 
-def steady_run(name: str, out: Path) -> dict:
-    """Run one example to its t_end, check its window against the analytic steady state."""
+def steady_run(name: str, out: Path, elements: int | None = None, step_s: float | None = None) -> dict:
+    """Run one example to its t_end (optionally on another mesh and step), check its window
+    against the analytic steady state."""
     data = tomllib.loads(EXAMPLES[name].read_text())
+    if elements is not None:
+        data["belt"]["elements"] = elements
+    if step_s is not None:
+        data["solver"]["step_s"] = step_s
     drive = parse_drive(data, name=data.get("name", name))
     t0 = time.perf_counter()
     res = simulate(drive, out_dir=out / name, progress=False)
@@ -176,6 +181,9 @@ def main(argv=None) -> int:
     ap.add_argument("--only", choices=["three_pulley", "fead", "speed_step", "fead_rest"], action="append")
     ap.add_argument("--out", default="out/serpentine")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "serpentine_steady.json"))
+    ap.add_argument("--elements", type=int, help="a steady run on this mesh instead of the example's "
+                    "(its entry is named NAME_<elements>el)")
+    ap.add_argument("--step", type=float, help="with --elements: the RK4 step [s]")
     args = ap.parse_args(argv)
     out = Path(args.out)
     jpath = Path(args.json)
@@ -185,7 +193,9 @@ def main(argv=None) -> int:
             row = {"status": "ok", "runs": [fead_rest(1.0), fead_rest(0.01)]}
             row["wall_time_s"] = sum(r["wall_time_s"] for r in row["runs"])
         else:
-            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out)
+            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out, args.elements, args.step)
+        if args.elements is not None and name in ("three_pulley", "fead"):
+            name = f"{name}_{args.elements}el"
         results[name] = row
         results.setdefault("machine", {})[name] = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                                                    "load_average": os.getloadavg()[0], "cpus": os.cpu_count()}

@@ -1,6 +1,10 @@
 """Steady state of any layout by creep theory (issue 12): hand values, the two-pulley solution as a
 special case, tensioner equilibrium, speed-dependent loads, wedge friction, thickness, bad drives,
-the CLI and the drive-file keys."""
+the CLI and the drive-file keys.
+
+The hand values of creep theory (straight spans tangent to the pulleys) are checked with
+``bending=False``; the belt's bending stiffness (the solver's default) is checked in
+tests/test_bending_steady.py."""
 
 from __future__ import annotations
 
@@ -75,7 +79,8 @@ def test_two_pulley_drive_through_the_layout_solver_equals_the_two_pulley_soluti
 
     drive = load_drive(CEPON)
     ss = an.steady_state_from_drive(drive, constitutive=constitutive, centrifugal=centrifugal)
-    ls = layout_steady_state(drive, constitutive=constitutive, centrifugal=centrifugal)
+    # the two-pulley solver has no bending stiffness
+    ls = layout_steady_state(drive, constitutive=constitutive, centrifugal=centrifugal, bending=False)
     assert ls.spans[0].tension_N == pytest.approx(ss.slack_N, rel=1e-10)
     assert ls.spans[1].tension_N == pytest.approx(ss.tight_N, rel=1e-10)
     assert ls.pulleys["driven"].omega_rad_s == pytest.approx(ss.driven_omega_rad_s, rel=1e-12)
@@ -88,7 +93,7 @@ def test_two_pulley_drive_through_the_layout_solver_equals_the_two_pulley_soluti
 # --------------------------------------------------------------------------- hand values
 def test_three_pulleys_tensions_from_the_torque_balance_and_hub_loads_from_span_tensions():
     drive = _triangle(-20.0, -10.0)
-    ls = layout_steady_state(drive, centrifugal=False)  # then S = T
+    ls = layout_steady_state(drive, centrifugal=False, bending=False)  # then S = T
     T = {(s.from_pulley, s.to_pulley): s.tension_N for s in ls.spans}
     # every load: leaving - arriving tension = |load| / R (the belt is pulled into the load)
     assert T[("l1", "l2")] - T[("drv", "l1")] == pytest.approx(20.0 / 0.06, rel=1e-12)
@@ -111,7 +116,7 @@ def test_three_pulleys_tensions_from_the_torque_balance_and_hub_loads_from_span_
 
 def test_a_free_idler_carries_equal_tensions_and_the_hub_load_2T_sin_half_wrap():
     drive = _triangle(-20.0, idler={"kind": "free"})
-    ls = layout_steady_state(drive)
+    ls = layout_steady_state(drive, bending=False)
     p = ls.pulleys["l2"]
     assert p.role == "idler" and p.torque_Nm == 0.0 and p.slip_arc_rad == 0.0
     assert p.T_in_N == pytest.approx(p.T_out_N, rel=1e-14)
@@ -121,7 +126,7 @@ def test_a_free_idler_carries_equal_tensions_and_the_hub_load_2T_sin_half_wrap()
 def test_length_closure_without_slip_against_a_direct_sum():
     # small loads: slip arcs exist but are short; evaluate the closure independently with the arcs
     drive = _triangle(-0.5, -0.2, natural_length=1.0)
-    ls = layout_steady_state(drive, centrifugal=False)
+    ls = layout_steady_state(drive, centrifugal=False, bending=False)
     path = layout_path(drive)
     lam = {(s.from_pulley, s.to_pulley): s.stretch for s in ls.spans}
     L = sum(s.length_m / s.stretch for s in ls.spans)
@@ -136,19 +141,19 @@ def test_length_closure_without_slip_against_a_direct_sum():
 
 # --------------------------------------------------------------------------- tensioner
 def _tensioner_drive(preload=-8.0, k=30.0, T0=300.0, natural_length=None, rng=(2.0, 3.2), load=-5.0,
-                     friction=0.0):
+                     friction=0.0, inertia_m4=2.08e-10):
     ps = [_pulley("crank", (0.0, 0.0), 0.08, _speed(60.0)),
           _pulley("tens", (0.14, -0.052), 0.035, wrap="back",
                   tensioner={"pivot_m": [0.205, -0.090], "arm_inertia_kg_m2": 1e-3,
                              "spring_stiffness_N_m_rad": k, "preload_Nm": preload,
                              "friction_torque_Nm": friction, "angle_range_rad": list(rng)}),
           _pulley("acc", (0.25, 0.10), 0.06, _torque(load))]
-    return _drive(ps, T0=T0, natural_length=natural_length, youngs_modulus_Pa=1e9)
+    return _drive(ps, T0=T0, natural_length=natural_length, youngs_modulus_Pa=1e9, inertia_m4=inertia_m4)
 
 
 def test_tensioner_spring_torque_balances_the_moment_of_the_hub_load():
     drive = _tensioner_drive()
-    ls = layout_steady_state(drive)
+    ls = layout_steady_state(drive, bending=False)
     t = ls.tensioners["tens"]
     pv = np.array([0.205, -0.090])
     r = np.array(t.center_m) - pv
@@ -173,48 +178,53 @@ def test_a_softer_tensioner_spring_holds_the_slack_span_tension_better():
     # the tensioner rides on the span leaving the driver; raising the load lowers that span's tension
     # least with the softest spring (Beikmann et al.'s tensioner constant), most with a fixed pulley
     def drop(**kw):
-        a = layout_steady_state(_tensioner_drive(load=-2.0, **kw))
-        b = layout_steady_state(_tensioner_drive(load=-8.0, **kw))
+        a = layout_steady_state(_tensioner_drive(load=-2.0, **kw), bending=False)
+        b = layout_steady_state(_tensioner_drive(load=-8.0, **kw), bending=False)
         assert b.spans[-1].tension_N > a.spans[-1].tension_N  # the tight span carries the load
         return a.spans[0].tension_N - b.spans[0].tension_N
 
     ps = [_pulley("crank", (0.0, 0.0), 0.08, _speed(60.0)), _pulley("tens", (0.14, -0.052), 0.035, wrap="back")]
     fixed = [layout_steady_state(_drive(ps + [_pulley("acc", (0.25, 0.10), 0.06, _torque(t))], T0=300.0,
-                                        youngs_modulus_Pa=1e9)).spans[0].tension_N for t in (-2.0, -8.0)]
+                                        youngs_modulus_Pa=1e9), bending=False).spans[0].tension_N
+             for t in (-2.0, -8.0)]
     d_fixed = fixed[0] - fixed[1]
     d_stiff = drop(k=30.0, preload=-8.0)
     d_soft = drop(k=0.5, preload=-1.7)
     assert 0 < d_soft < 0.5 * d_stiff and d_stiff < d_fixed
 
 
-def test_rest_state_with_a_natural_length_balances_belt_and_arm():
+@pytest.mark.parametrize("bending", [False, True])
+def test_rest_state_with_a_natural_length_balances_belt_and_arm(bending):
     from beltdrive.layout_steady import rest_state
 
-    a = rest_state(_tensioner_drive())  # T0 = 300 N given
-    b = rest_state(_tensioner_drive(natural_length=a.natural_length_m))  # the same belt by its length
-    assert b.tension_N == pytest.approx(300.0, rel=1e-9)
+    I = 2.08e-11  # EI = 0.0208 N m^2
+    a = rest_state(_tensioner_drive(inertia_m4=I), bending=bending)  # T0 = 300 N given
+    b = rest_state(_tensioner_drive(natural_length=a.natural_length_m, inertia_m4=I), bending=bending)  # by its length
+    if not bending:  # T0 is the rest tension of the straight-span model; with bending it fixes the length
+        assert b.tension_N == pytest.approx(300.0, rel=1e-9)
+    assert b.tension_N == pytest.approx(a.tension_N, rel=1e-9)
     assert b.arm_angle_rad == pytest.approx(a.arm_angle_rad, abs=1e-10)
     # and the running state is the same whichever way the belt was given
-    ra = layout_steady_state(_tensioner_drive())
-    rb = layout_steady_state(_tensioner_drive(natural_length=a.natural_length_m))
+    ra = layout_steady_state(_tensioner_drive(inertia_m4=I), bending=bending)
+    rb = layout_steady_state(_tensioner_drive(natural_length=a.natural_length_m, inertia_m4=I), bending=bending)
     assert [s.tension_N for s in rb.spans] == pytest.approx([s.tension_N for s in ra.spans], rel=1e-8)
     assert rb.tensioners["tens"].arm_angle_rad == pytest.approx(ra.tensioners["tens"].arm_angle_rad, abs=1e-9)
 
 
 def test_dry_friction_band_of_the_arm_is_the_equilibrium_with_the_preload_shifted_by_the_friction():
     # the balance off by +-F at the band's ends is the balance of a spring whose preload is shifted by -+F
-    F = 0.5
-    ls = layout_steady_state(_tensioner_drive(friction=F, T0=300.0))
+    F = 0.5  # (the straight-span model: the friction band's mechanics do not depend on the bending)
+    ls = layout_steady_state(_tensioner_drive(friction=F, T0=300.0), bending=False)
     lo, hi = ls.tensioners["tens"].friction_band_rad
     theta = ls.tensioners["tens"].arm_angle_rad
     assert lo < theta < hi
     # the rest state (which fixes the natural length) must not move: give the belt by its length
     L = ls.natural_length_m
-    a = layout_steady_state(_tensioner_drive(preload=-8.0 - F, natural_length=L))
-    b = layout_steady_state(_tensioner_drive(preload=-8.0 + F, natural_length=L))
+    a = layout_steady_state(_tensioner_drive(preload=-8.0 - F, natural_length=L), bending=False)
+    b = layout_steady_state(_tensioner_drive(preload=-8.0 + F, natural_length=L), bending=False)
     assert a.tensioners["tens"].arm_angle_rad == pytest.approx(lo, abs=1e-9)
     assert b.tensioners["tens"].arm_angle_rad == pytest.approx(hi, abs=1e-9)
-    assert layout_steady_state(_tensioner_drive()).tensioners["tens"].friction_band_rad is None
+    assert layout_steady_state(_tensioner_drive(), bending=False).tensioners["tens"].friction_band_rad is None
 
 
 def test_tensioner_with_no_equilibrium_in_its_range_is_rejected():
@@ -250,7 +260,7 @@ def test_groove_angle_scales_the_friction_coefficient():
     beta = math.radians(40.0)
     ps = [_pulley("drv", (0.0, 0.0), 0.08, _speed(50.0), groove_angle_rad=beta),
           _pulley("l1", (0.35, 0.0), 0.06, _torque(-20.0), groove_angle_rad=beta)]
-    ls = layout_steady_state(_drive(ps))
+    ls = layout_steady_state(_drive(ps), bending=False)
     p = ls.pulleys["l1"]
     assert p.mu == pytest.approx(0.8 / math.sin(beta / 2), rel=1e-14)
     assert p.slip_arc_rad == pytest.approx(abs(math.log(p.S_in_N / p.S_out_N)) / p.mu, rel=1e-12)
@@ -457,7 +467,9 @@ def test_the_three_pulley_tensioner_example_balances_its_arm_and_every_pulley(tm
     j = json.loads(js.read_text())
     t = j["tensioners"]["tensioner"]
     assert t["spring_torque_Nm"] == pytest.approx(-t["hub_moment_Nm"], rel=1e-9)
-    assert 2.0 < t["arm_angle_rad"] < 3.3 and t["rest_tension_N"] == 400.0
+    # T0 = 400 N fixes the belt's natural length (straight-span model); with the belt's bending
+    # stiffness the rest tension comes out slightly lower
+    assert 2.0 < t["arm_angle_rad"] < 3.3 and 390.0 < t["rest_tension_N"] < 400.0
     sp = j["spans"]
     assert [s["from"] for s in sp] == ["driver", "tensioner", "driven"]
     # free tensioner pulley: equal tensions; driven: (arriving - leaving) x R = -load, up to m v^2 terms

@@ -242,9 +242,12 @@ def test_a_released_arm_swings_at_its_linearised_frequency_and_settles_at_the_re
     assert len(tc) >= 3
     period = float(np.mean(np.diff(tc[:3])))
     assert 2 * math.pi / period == pytest.approx(w_d, rel=0.02), (2 * math.pi / period, w_d, K)
-    # settled: the last 30 ms within 0.02 deg of the rest equilibrium (1.3 deg away at the start)
+    # settled at the rest equilibrium (1.3 deg away at the start): measured, the last 30 ms
+    # within 0.026 deg of it (the swing's tail), the last 10 ms within 0.001 deg
     late = t >= 0.17
-    assert np.max(np.abs(phi[late])) < math.radians(0.02), math.degrees(np.max(np.abs(phi[late])))
+    assert np.max(np.abs(phi[late])) < math.radians(0.03), math.degrees(np.max(np.abs(phi[late])))
+    last = t >= 0.19
+    assert np.max(np.abs(phi[last])) < math.radians(0.005), math.degrees(np.max(np.abs(phi[last])))
 
 
 # --------------------------------------------------------------------------- running drive

@@ -16,19 +16,28 @@ loads, tensioner arm angles) and the drive, :func:`steady_checks` evaluates:
   several per cent (tests/test_tensioner_sim.py);
 * **creep kinematics** of every pulley but the driver (required for the *driven* pulleys, those
   with a load torque, as the issue says; reported for idlers and tensioner pulleys): on the stick arc the belt runs with the
-  pulley, ``|omega_i| R_i = lam(T_in,i) Phi`` with ``Phi = |omega_d| R_d / lam(T_in,d)``, ``lam``
-  the stretch of the arriving span's tension (the run's own).  The speed loss
-  ``|omega_d| R_d / R_i - |omega_i|`` of the run against that of the kinematics, relative to the
-  latter;
+  pulley, ``|omega_i| R_i = lam(T_w,i) Phi`` with ``Phi = |omega_d| R_d / lam(T_w,d)``, ``lam``
+  the stretch of the belt force where the belt arrives on the pulley, from the arriving span's
+  tension (the run's own): ``T_w = T_in - S_in + N`` with ``N`` the belt's constitutive force where
+  it touches the pulley (:func:`beltdrive.layout_steady.wrap_force`, with the tail angle of
+  :func:`beltdrive.layout_steady.junctions` at the run's span tensions and arm angles: about
+  ``T_in - 3 EI / (2 R^2)`` on a wrap; ``T_in`` without bending stiffness).  The speed
+  loss ``|omega_d| R_d / R_i - |omega_i|`` of the run against that of the kinematics, relative to
+  the latter.  Where the window has the mean normal gap ``g`` of the sticking contact points of
+  each pulley (``stick_gap_mean_m``, from :func:`window_summary`), the kinematics take the radius
+  where the run's belt runs on the stick arc, ``R + g`` (penalty contact: ``g < 0``; a sticking
+  point moves with the pulley at ``omega (R + g)``), on the driver and on the pulley:
+  ``|omega_i| (R_i + g_i) = lam(T_w,i) Phi``.  On small pulleys that is not negligible against
+  the creep: on ``examples/fead_serpentine.toml`` (120 elements) ``g / R`` is -3.7e-4 on the
+  alternator, whose creep is 1.5e-3.  Both are reported (``speed_loss_creep_rigid_rad_s``: with
+  ``R``); the error is that of the run's own radius where the gaps are known;
 * **tensioner balance**: the spring torque at the mean arm angle, ``preload - k (phi - phi_n)``,
   against the moment about the pivot ``-((C - P) x F)_z`` of the mean hub load ``F`` (the
   contact forces' sum, ``hub_load_vector_mean_N``), plus the bearing damping the pulley passes on
   to the arm; with dry friction the error is the part of the imbalance beyond the friction torque
   (the arm may rest anywhere the friction holds it).  Beside it, the moment of the hub load of
-  the run's span tensions on the straight-span geometry, ``F = S_out t_out - S_in t_in``
-  (``S = T - rho A v^2``): with the belt's bending stiffness the belt leaves a small pulley off
-  the ideal tangent and this one is off by a few per cent (3.8 % on the tensioner of
-  ``examples/tensioner_three_pulley.toml``), so it is reported, not required.  Where the window
+  the run's span tensions, ``F = S_out t_out - S_in t_in`` (``S = T - rho A v^2``), with the
+  span directions ``t`` of the bending model at those tensions (reported, not required).  Where the window
   means come from ``summary.json`` the hub load is the mean of samples of RK4's first stage,
   which on a short wrap where points enter with an impact is off by a few per cent from the force
   the steps apply; :func:`window_summary` averages the four stages;
@@ -36,9 +45,7 @@ loads, tensioner arm angles) and the drive, :func:`steady_checks` evaluates:
   analytic``), and, for a tensioner with dry friction (which holds the arm anywhere in a band, so
   the run's arm angle depends on its history), also reported against the steady state with the
   arm held at the run's mean angle (:func:`held_arm_drive`; its tensions then follow from the
-  length closure alone, the most sensitive to the belt's bending stiffness, which the analytic
-  model leaves out: on ``examples/fead_serpentine.toml`` 7-18 % off where the free-arm
-  comparison is 2-4 % off).
+  length closure alone, the most sensitive to the belt's length).
 
 :func:`format_checks` prints them as a table.
 """
@@ -100,7 +107,7 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
     a tensioner has dry friction).  Returns a dict of rows per check and ``passed`` (every
     required check within :data:`LIMITS`); ``max_error`` per check.
     """
-    from .layout_steady import hub_loads, layout_path, layout_steady_state
+    from .layout_steady import _Slack, hub_loads, junctions, layout_path, layout_steady_state, wrap_force
 
     if analytic is None:
         analytic = layout_steady_state(drive)
@@ -116,8 +123,20 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
     T_in = np.roll(T_out, 1)
     R = np.array([p.radius_m + half for p in route])
     sg = np.array([float(p.side) for p in route])
-    lam_in = np.asarray(stretch_from_tension(np.maximum(T_in, 0.0), EA), dtype=float)
     d = next(i for i, p in enumerate(route) if p.drive.kind == "speed")
+    # S = T - rho A Phi^2 lam of the run's spans (Phi from the driver's speed and arriving span)
+    lam_T = lambda T: np.asarray(stretch_from_tension(np.maximum(T, 0.0), EA), dtype=float)
+    v_d0 = abs(pul[names[d]]["omega_mean_rad_s"]) * R[d]
+    S_out = T_out - b.density_kg_m3 * b.area_m2 * (v_d0 / lam_T(T_in[d])) ** 2 * lam_T(T_out)
+    # the bending model's span directions and tail angles at the run's tensions and arm angles
+    arm_angles = {nm: tv["arm_angle_mean_rad"] for nm, tv in (summary.get("tensioners") or {}).items()}
+    path = layout_path(drive, arm_angles)
+    EI = b.youngs_modulus_Pa * b.inertia_m4
+    try:
+        geo = junctions(path, EI, S_out)
+    except _Slack:  # the run's tensions do not let the belt wrap in the model: straight spans
+        geo = junctions(path, 0.0, S_out)
+    lam_in = lam_T(T_in - np.roll(S_out, 1) + wrap_force(np.roll(S_out, 1), geo.theta_in_rad, lam_T(T_in)))
 
     # torque balance
     pred = sg * R * (T_in - T_out)
@@ -133,34 +152,34 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
     # creep kinematics
     om = np.array([pul[nm]["omega_mean_rad_s"] for nm in names])
     v_d = abs(om[d]) * R[d]
+    gaps = [pul[nm].get("stick_gap_mean_m") for nm in names]
+    with_gap = all(g is not None and math.isfinite(g) for g in gaps)
+    g = np.array(gaps, dtype=float) if with_gap else np.zeros(n)
     speeds = []
     for i, nm in enumerate(names):
         if i == d:
             continue
         loss_sim = v_d / R[i] - abs(om[i])
-        loss_kin = v_d / R[i] * (1.0 - lam_in[i] / lam_in[d])
+        loss_rigid = v_d / R[i] * (1.0 - lam_in[i] / lam_in[d])
+        loss_kin = v_d / R[i] - abs(om[d]) * (R[d] + g[d]) / (R[i] + g[i]) * lam_in[i] / lam_in[d]
         speeds.append({"pulley": nm, "omega_rad_s": float(om[i]), "speed_loss_rad_s": float(loss_sim),
-                       "speed_loss_creep_rad_s": float(loss_kin), "error": _rel(loss_sim, loss_kin),
+                       "speed_loss_creep_rad_s": float(loss_kin), "speed_loss_creep_rigid_rad_s": float(loss_rigid),
+                       "stick_gap_mean_m": float(g[i]) if with_gap else None,
+                       "error": _rel(loss_sim, loss_kin), "error_rigid": _rel(loss_sim, loss_rigid),
                        "required": route[i].drive.kind in ("torque", "speed_torque")})
 
     # tensioner arms
     arms = []
-    arm_angles = {}
     friction = False
     for nm, tv in (summary.get("tensioners") or {}).items():
         p = next(q for q in drive.pulleys if q.name == nm)
         t = p.tensioner
         phi = tv["arm_angle_mean_rad"]
-        arm_angles[nm] = phi
         spring = t.preload_Nm - t.spring_stiffness_N_m_rad * (phi - p.arm_angle_nominal_rad)
         r = arm_centre(p, phi) - np.array(t.pivot_m, dtype=float)
         # the hub load of the run's span tensions at the arm's mean position
-        path = layout_path(drive, {nm: phi})
         k = route.index(p)
-        Phi = v_d / lam_in[d]
-        S = T_out - b.density_kg_m3 * b.area_m2 * Phi ** 2 * np.asarray(
-            stretch_from_tension(np.maximum(T_out, 0.0), EA), dtype=float)
-        F = hub_loads(path, S)[k]
+        F = hub_loads(None, S_out, geo.directions)[k]
         hub_moment = float(r[0] * F[1] - r[1] * F[0])
         Fs = pul[nm].get("hub_load_vector_mean_N")
         sampled = float(r[0] * Fs[1] - r[1] * Fs[0]) if Fs is not None else None
@@ -250,7 +269,7 @@ def format_checks(c: dict) -> str:
 #: dropped); ``_STAGED``: those averaged over RK4's stages (forces and what depends on them)
 _WINDOW_KEYS = ("theta_rad", "omega_rad_s", "drive_torque_Nm", "belt_torque_Nm", "bearing_torque_Nm", "span_tension_N",
                 "hub_load_N", "hub_load_x_N", "hub_load_y_N", "slip_ratio", "arm_angle_rad", "arm_rate_rad_s",
-                "arm_torque_Nm", "arm_belt_moment_Nm")
+                "arm_torque_Nm", "arm_belt_moment_Nm", "gN_m", "contact_set", "contact_pulley")
 _STAGED = ("drive_torque_Nm", "belt_torque_Nm", "bearing_torque_Nm", "span_tension_N", "hub_load_N",
            "hub_load_x_N", "hub_load_y_N", "arm_torque_Nm", "arm_belt_moment_Nm")
 
@@ -325,6 +344,16 @@ def window_summary(system, t0: float, y0: np.ndarray, duration: float, interval_
     extra = contact_summary(system, rec, window)
     for name, vals in extra.pop("pulleys").items():
         summary["pulleys"][name].update(vals)
+    # the mean normal gap of the sticking points of every pulley (the radius the belt runs at)
+    if "gN_m" in rec.data:
+        from .engine.constants import SET_STICKING
+
+        gN = np.stack(rec.data["gN_m"])
+        cs = np.stack(rec.data["contact_set"])
+        cp = np.stack(rec.data["contact_pulley"])
+        for k, name in enumerate(system.names):
+            sel = (cp == k) & (cs == SET_STICKING)
+            summary["pulleys"][name]["stick_gap_mean_m"] = float(gN[sel].mean()) if sel.any() else math.nan
     summary.update(extra)
     summary["y_end"] = res.y
     summary["recorder"] = rec

@@ -59,9 +59,41 @@ the belt speed are taken) lies at ``R + thickness/2`` from the centre on both
 kinds.  The path, the wraps, the lengths, the torque arm and the stick-arc
 speed use that radius.  ``thickness_m = 0`` is the paper's centreline contact.
 
-Not modelled: bending stiffness (spans are straight, wraps exact arcs),
-transverse span motion, gravity, eccentricity, material damping, and the
-arm's dry friction (see above).
+Bending stiffness
+-----------------
+With ``bending=True`` (the default) the belt's bending stiffness
+``EI = youngs_modulus_Pa * inertia_m4`` enters through the exact elastica of
+the junction where a span meets a wrap (:func:`elastica_tail`).  Along a
+free belt ``n.t + EI kappa^2 / 2`` is constant (the first integral of the
+planar elastica), the curvature is continuous at the lift-off point and
+equals ``1/R`` there, and on the wrap the curvature is constant.  So, with
+``S`` the span's tension (``T - m v^2`` when moving) and ``lam_b^2 = EI / S``:
+
+* the belt force on every wrap is ``S - c_i``, ``c_i = EI / (2 R_i^2)``: the
+  stick-arc stretch, the slip arcs (Euler-Eytelwein on ``S - c``), the creep
+  speeds and the wrap's unstretched length use it; the torque balance
+  ``tau_i = sigma_i R_i (S_in - S_out)`` is unchanged (``c_i`` cancels);
+* the straight part of a span is the common tangent of circles of radius
+  ``R_i + EI / (2 S R_i)`` (exact: the lift-off point lies at
+  ``theta_c = 2 asin(lam_b / (2 R))`` past the foot of that tangent), so span
+  directions, hub loads and the tensioner's moment follow the stand-off;
+* the belt touches the pulley on the wrap between the feet less
+  ``theta_c`` at each end, and each junction adds ``R sin(theta_c) +
+  2 lam_b (1 - cos(theta_c / 2))`` of free belt (from the foot to the
+  lift-off point) to its span.
+
+Each junction is that of a semi-infinite span (the tails decay as
+``exp(-x / lam_b)``; a span much longer than ``lam_b`` is assumed).  A span
+with ``S <= c`` on either of its pulleys cannot wrap it (the wrap's force would
+be compressive): the solver treats it as slack.  The natural length given by
+``belt.initial_tension_N`` is that of the straight-span model (as the
+simulator builds the belt), so the rest tension with bending differs from
+``T0`` slightly.  ``bending=False`` gives the straight-span model (spans
+tangent to the pulleys, the paper's analytical model).  The two-pulley solver
+(:mod:`beltdrive.analytic`) has no bending stiffness.
+
+Not modelled: transverse span motion, gravity, eccentricity, material
+damping, and the arm's dry friction (see above).
 """
 
 from __future__ import annotations
@@ -85,7 +117,7 @@ from .analytic import (
     stretch_from_tension,
     tension_from_stretch,
 )
-from .geometry import BeltPath, GeometryError, belt_path
+from .geometry import BeltPath, GeometryError, _tangent, belt_path
 
 __all__ = [
     "SpanState",
@@ -101,6 +133,9 @@ __all__ = [
     "add_two_pulley_layout_keys",
     "RestState",
     "rest_state",
+    "elastica_tail",
+    "junctions",
+    "Junctions",
 ]
 
 
@@ -264,11 +299,229 @@ def layout_path(drive, arm_angles: dict[str, float] | None = None) -> BeltPath:
                      sides=[p.side for p in route])
 
 
-def hub_loads(path: BeltPath, S: np.ndarray) -> np.ndarray:
-    """Force of the belt on every pulley (route order), ``S_i t_i - S_{i-1} t_{i-1}`` [N], shape (n, 2)."""
-    t = np.array([sp.direction for sp in path.spans])
+def hub_loads(path: BeltPath | None, S: np.ndarray, directions: np.ndarray | None = None) -> np.ndarray:
+    """Force of the belt on every pulley (route order), ``S_i t_i - S_{i-1} t_{i-1}`` [N], shape (n, 2);
+    ``t_i`` the running direction of span ``i``: ``directions`` (n, 2) when given (the spans of the
+    bending model, :class:`Junctions`), else those of ``path``."""
+    t = np.array([sp.direction for sp in path.spans]) if directions is None else np.asarray(directions)
     S = np.asarray(S, dtype=float)
     return S[:, None] * t - np.roll(S, 1)[:, None] * np.roll(t, 1, axis=0)
+
+
+def elastica_tail(EI: float, R, S, theta=None) -> tuple:
+    """The free belt of bending stiffness ``EI`` [N m^2] between a span under tension ``S`` [N]
+    and its contact with a pulley of (centreline) radius ``R`` [m]: the exact planar elastica of
+    a semi-infinite tail (module notes, *Bending stiffness*).  ``R``, ``S`` and ``theta`` may be
+    arrays (element-wise).
+
+    With ``lam_b = sqrt(EI / S)`` and ``theta`` the tail's angle to its straight part:
+    ``EI theta'^2 / 2 = S (1 - cos theta)``.  The tail leaves the pulley turned by ``theta_t``
+    from its straight part, with curvature ``(2 / lam_b) sin(theta_t / 2)`` there: on a wrap
+    (arc contact) that curvature is ``1/R``, so ``sin(theta_c / 2) = lam_b / (2 R)`` (``theta=None``);
+    a belt that only touches the pulley at a point (its turning over the pulley less than the two
+    tails' ``theta_c``) gives ``theta_t = theta`` (:func:`junctions`).  The contact point lies
+    ``2 lam_b sin(theta_t / 2)`` off the straight line, ``R sin(theta_t)`` past the line's foot.
+
+    Returns
+    -------
+    theta_t_rad
+        The tail's turning from its straight part to the contact point; also the polar angle
+        from the foot of the straight line (the point nearest the centre's) to the contact point.
+    standoff_m
+        How much farther from the centre than ``R`` the straight part runs,
+        ``R (cos(theta_t) - 1) + 2 lam_b sin(theta_t / 2)`` (``EI / (2 S R)`` on a wrap).
+    free_m
+        Belt length from the foot to the contact point, ``R sin(theta_t) + 2 lam_b (1 - cos(theta_t/2))``.
+
+    Raises
+    ------
+    ValueError
+        If ``S <= 0`` or, on a wrap, ``lam_b >= 2 R`` (no wrapped solution).
+    """
+    R = np.asarray(R, dtype=float)
+    S = np.asarray(S, dtype=float)
+    if EI == 0.0:
+        z = np.zeros(np.broadcast(R, S).shape)
+        return z, z.copy(), z.copy()
+    if not np.all(S > 0.0):
+        raise ValueError(f"span tension must be positive for the elastica junction, got {S!r}")
+    lam = np.sqrt(EI / S)
+    if theta is None:
+        sh = lam / (2.0 * R)
+        if np.any(sh >= 1.0):
+            raise ValueError(f"the belt is too stiff to wrap a pulley of radius {R} m at {S} N "
+                             f"(sqrt(EI/S) = {lam} m >= 2 R)")
+        th = 2.0 * np.arcsin(sh)
+        off = EI / (2.0 * S * R)
+    else:
+        th = np.asarray(theta, dtype=float)
+        off = R * (np.cos(th) - 1.0) + 2.0 * lam * np.sin(0.5 * th)
+    return th, off, R * np.sin(th) + 2.0 * lam * (1.0 - np.cos(0.5 * th))
+
+
+#: the factor of ``EI kappa^2 / 2`` in the drop of the belt's constitutive axial force from a span
+#: to where it touches a pulley, at zero strain (:func:`wrap_force`): 3 for the belt's own bending
+#: law (the paper's element, bending energy EI/2 |r_xx|^2 per unit unstretched length), where a
+#: Kirchhoff rod (bending energy independent of the stretch) has 1
+BENDING_FORCE_FACTOR = 3.0
+
+
+def wrap_force(S, theta, lam=1.0):
+    """The belt's constitutive axial force ``N`` (the one that sets its stretch) where it touches a
+    pulley, from the span tension ``S`` [N], the span's stretch ``lam`` and the tail's turning
+    ``theta`` [rad] (:func:`elastica_tail`; ``EI kappa^2 / 2 = S (1 - cos theta)``, ``kappa`` the
+    curvature at the contact, ``1/R`` on a wrap).
+
+    The belt's bending energy is ``EI/2 |r_xx|^2`` per unit unstretched length ``x`` (the paper's
+    element with its constant bending matrix; ``|r_xx| = lam^2 kappa`` on a uniform arc), so it
+    depends on the stretch: the force vector ``n = N t - EI r_xxx`` of a curved belt carries
+    ``EI lam^3 kappa^2`` beside ``N``, and the first integral of the free belt (Noether,
+    translation along the belt), ``r_x . n + EI |r_xx|^2 / 2 - W(lam)`` constant (``W`` the axial
+    strain energy), gives ``S - N = 3/2 EI lam^3 kappa^2`` to first order in the strain
+    difference, i.e. ``N = S - 3 lam^3 S (1 - cos theta)``.  A Kirchhoff rod, whose bending energy
+    does not depend on the stretch, has ``N = S - EI kappa^2 / 2``.  Measured on the simulator: the
+    paper's belt wrapped at rest on its two pulleys (80 elements, frictionless): spans 552.92 N,
+    wraps 547.35-547.39 N; this formula gives 547.44 N, the Kirchhoff rod's 551.35 N."""
+    return S * (1.0 - BENDING_FORCE_FACTOR * np.asarray(lam, dtype=float) ** 3 * (1.0 - np.cos(theta)))
+
+
+@dataclass(frozen=True)
+class Junctions:
+    """The belt's path with bending stiffness at given span tensions (module notes): per span
+    ``i`` (pulley i -> i+1) its running direction and free length (contact to contact), per
+    pulley the arc the belt touches (0: a point contact) and the tails' turning angles at its
+    arrival and departure (the belt force there is ``S cos(theta)``).  With ``EI = 0`` these are
+    the straight path's, with zero tail angles."""
+
+    directions: np.ndarray  # (n, 2)
+    free_length_m: np.ndarray  # (n,)
+    contact_arc_rad: np.ndarray  # (n,)
+    theta_in_rad: np.ndarray  # (n,)
+    theta_out_rad: np.ndarray  # (n,)
+
+
+def junctions(path: BeltPath, EI: float, S: np.ndarray) -> Junctions:
+    """:class:`Junctions` of ``path`` (the straight path: centres, centreline radii, sides) at span
+    tensions ``S`` (``S[i]`` of span i), by :func:`elastica_tail` at both ends of every span.
+
+    A pulley whose belt turns by less than its two tails' wrap angles ``theta_c`` is touched at a
+    point: the tails then turn by ``theta_in + theta_out`` = the belt's turning over the pulley,
+    with equal curvature at the point, ``sin(theta_in/2) / lam_in = sin(theta_out/2) / lam_out``.
+    The span lines depend on those angles and the angles on the lines: a fixed point, iterated.
+
+    Raises _Slack where a span's tension does not let it wrap a pulley."""
+    n = len(path.arcs)
+    if EI == 0.0:
+        z = np.zeros(n)
+        return Junctions(np.array([sp.direction for sp in path.spans]),
+                         np.array([sp.length for sp in path.spans]), np.array([a.wrap for a in path.arcs]), z, z)
+    # plain floats: a layout has a handful of pulleys, and this runs inside the solvers' loops
+    c = [(float(a.center[0]), float(a.center[1])) for a in path.arcs]
+    R = [float(a.radius) for a in path.arcs]
+    sg = [float(a.side) for a in path.arcs]
+    wrap0 = [float(a.wrap) for a in path.arcs]
+    S = [float(x) for x in np.asarray(S, dtype=float)]
+    if not all(x > 0.0 for x in S):
+        raise _Slack()
+    S_in = [S[i - 1] for i in range(n)]
+    lam_out = [math.sqrt(EI / x) for x in S]
+    lam_in = [lam_out[i - 1] for i in range(n)]
+    two_pi = 2.0 * math.pi
+
+    def tail(i: int, Sv: float, lam: float, th: float | None) -> tuple[float, float, float]:
+        # elastica_tail for one end, in floats (the same formulas)
+        Ri = R[i]
+        if th is None:
+            sh = lam / (2.0 * Ri)
+            if sh >= 1.0:
+                raise _Slack()
+            t = 2.0 * math.asin(sh)
+            off = EI / (2.0 * Sv * Ri)
+        else:
+            t = th
+            off = Ri * (math.cos(t) - 1.0) + 2.0 * lam * math.sin(0.5 * t)
+        return t, off, Ri * math.sin(t) + 2.0 * lam * (1.0 - math.cos(0.5 * t))
+
+    t_out = [tail(i, S[i], lam_out[i], None) for i in range(n)]  # span i leaving pulley i
+    t_in = [tail(i, S_in[i], lam_in[i], None) for i in range(n)]  # span i-1 arriving on pulley i
+    th_c_out = [x[0] for x in t_out]
+    th_c_in = [x[0] for x in t_in]
+    point = [False] * n
+    m: list[tuple[float, float]] = [(0.0, 0.0)] * n
+    turn = [0.0] * n
+    for _ in range(200):
+        for i in range(n):  # the common tangent of span i (geometry._tangent's construction)
+            j = (i + 1) % n
+            rho_i, rho_j = sg[i] * (R[i] + t_out[i][1]), sg[j] * (R[j] + t_in[j][1])
+            dx, dy = c[j][0] - c[i][0], c[j][1] - c[i][1]
+            D = math.hypot(dx, dy)
+            if D <= abs(rho_i - rho_j):
+                raise _Slack()
+            ux, uy = dx / D, dy / D
+            a = (rho_i - rho_j) / D
+            b = math.sqrt(max(0.0, 1.0 - a * a))
+            m[i] = (a * ux + b * uy, a * uy - b * ux)
+        change, changed_kind = 0.0, False
+        for i in range(n):
+            mo, mi = m[i], m[i - 1]
+            a_out = math.atan2(sg[i] * mo[1], sg[i] * mo[0])
+            a_in = math.atan2(sg[i] * mi[1], sg[i] * mi[0])
+            tr = (a_out - a_in) % two_pi if sg[i] > 0 else (a_in - a_out) % two_pi
+            tr += two_pi * round((wrap0[i] - tr) / two_pi)  # the straight path's branch
+            if tr <= 0.0:
+                raise _Slack()
+            turn[i] = tr
+            pt = tr < th_c_in[i] + th_c_out[i]
+            if pt:  # point contact: one curvature on both tails, turning = theta_in + theta_out
+                ai, bo = 1.0 / lam_in[i], 1.0 / lam_out[i]
+                x = 2.0 * math.atan2(bo * math.sin(0.5 * tr), ai + bo * math.cos(0.5 * tr))
+                new_in, new_out = tail(i, S_in[i], lam_in[i], x), tail(i, S[i], lam_out[i], tr - x)
+            elif point[i]:
+                new_in, new_out = tail(i, S_in[i], lam_in[i], None), tail(i, S[i], lam_out[i], None)
+            else:
+                continue
+            change = max(change, abs(new_in[1] - t_in[i][1]), abs(new_out[1] - t_out[i][1]))
+            t_in[i], t_out[i] = new_in, new_out
+            changed_kind = changed_kind or pt != point[i]
+            point[i] = pt
+        if not changed_kind and change <= 1e-14 * max(R):
+            break
+    t = np.empty((n, 2))
+    free = np.empty(n)
+    arc = np.empty(n)
+    for i in range(n):
+        j = (i + 1) % n
+        rho_i, rho_j = sg[i] * (R[i] + t_out[i][1]), sg[j] * (R[j] + t_in[j][1])
+        p0 = (c[i][0] + rho_i * m[i][0], c[i][1] + rho_i * m[i][1])
+        p1 = (c[j][0] + rho_j * m[i][0], c[j][1] + rho_j * m[i][1])
+        L = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
+        t[i] = ((p1[0] - p0[0]) / L, (p1[1] - p0[1]) / L)
+        free[i] = L + t_out[i][2] + t_in[j][2]
+        arc[i] = 0.0 if point[i] else turn[i] - t_in[i][0] - t_out[i][0]
+    return Junctions(t, free, arc, np.array([x[0] for x in t_in]), np.array([x[0] for x in t_out]))
+
+
+def _root_near(f: Callable[[float], float], x: float, dx: float, x_lo: float, xtol: float) -> float:
+    """Root of the increasing ``f`` near ``x``: a bracket ``x -+ dx`` widened until it holds (not
+    below ``x_lo``), then Brent's method."""
+    a, b = max(x - dx, x_lo), x + dx
+    fa, fb = f(a), f(b)
+    for _ in range(60):
+        if fa < 0.0 < fb or fa == 0.0 or fb == 0.0:
+            break
+        if fa >= 0.0:
+            a = max(a - 4.0 * (b - a), x_lo)
+            fa = f(a)
+        if fb <= 0.0:
+            b = b + 4.0 * (b - a)
+            fb = f(b)
+    else:  # pragma: no cover
+        raise ValueError("no bracket")
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    return brentq(f, a, b, xtol=xtol, rtol=1e-15, maxiter=300)
 
 
 def _cross(a, b) -> float:
@@ -279,7 +532,8 @@ def _cross(a, b) -> float:
 class _Layout:
     """Everything of the drive that does not change while solving."""
 
-    def __init__(self, drive, constitutive: str, centrifugal: bool, need_driver: bool = True):
+    def __init__(self, drive, constitutive: str, centrifugal: bool, need_driver: bool = True,
+                 bending: bool = True):
         b = drive.belt
         self.drive = drive
         self.route = drive.route
@@ -291,6 +545,10 @@ class _Layout:
         self.centrifugal = centrifugal
         half = 0.5 * b.thickness_m
         self.R = np.array([p.radius_m + half for p in self.route])
+        # bending stiffness EI [N m^2] and the wraps' force offsets c_i = EI / (2 R_i^2) [N]
+        self.EI = float(b.youngs_modulus_Pa * b.inertia_m4) if bending else 0.0
+        self.cb = BENDING_FORCE_FACTOR * self.EI / (2.0 * self.R ** 2)
+        self._x_hint: float | None = None  # the last level solved with bending (a start)
         self.sg = np.array([float(p.side) for p in self.route])
         self.mu = np.array([p.mu_sliding * p.wedge_factor for p in self.route])
         drivers = [i for i, p in enumerate(self.route) if p.drive.kind == "speed"]
@@ -342,12 +600,22 @@ class _Layout:
             p = (p - 1) % n
         return off
 
-    def state(self, x: float, off: np.ndarray) -> dict:
+    def state(self, x: float, off: np.ndarray, path: BeltPath, geo: Junctions | None = None) -> dict:
+        """Tensions, stretches, flux and slip arcs at level x (with the junctions ``geo`` when given,
+        else those at these tensions); _Slack where the belt cannot wrap."""
         n, d = self.n, self.d
         S = x + off
+        if geo is None:
+            geo = junctions(path, self.EI, S)
+        # the belt force at the two ends of every wrap, S cos(theta_tail) (S - EI/(2R^2) on a wrap)
+        lam0 = 1.0 + S / self.EA  # the stretch in wrap_force's first-order factor lam^3
+        Sw_in = wrap_force(np.roll(S, 1), geo.theta_in_rad, np.roll(lam0, 1))
+        Sw_out = wrap_force(S, geo.theta_out_rad, lam0)
+        if self.EI > 0.0 and (np.any(Sw_in <= 0.0) or np.any(Sw_out <= 0.0)):
+            raise _Slack()
         k_arr = (d - 1) % n
         C = self.C
-        xa = S[k_arr]
+        xa = Sw_in[d]  # S on the driver's stick arc (module notes, bending)
         if C == 0.0:
             lam_a = float(_stretch_from_S(xa, self.EA, 0.0, self.law))
         else:
@@ -359,26 +627,30 @@ class _Layout:
         flux = abs(self.omega_d) * self.R[d] / lam_a
         k = C / lam_a ** 2
         lam = np.array(_stretch_from_S(np.maximum(S, 0.0), self.EA, k, self.law), dtype=float)
-        lam[k_arr] = lam_a
+        if self.EI == 0.0:
+            lam[k_arr] = lam_a
+            lam_w = np.roll(lam, 1)
+        else:
+            lam_w = np.array(_stretch_from_S(np.maximum(Sw_in, 0.0), self.EA, k, self.law), dtype=float)
+            lam_w[d] = lam_a
         T = np.asarray(tension_from_stretch(lam, self.EA, self.law), dtype=float)
-        S_in = np.roll(S, 1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.abs(np.log(S_in / S))
+            ratio = np.abs(np.log(Sw_in / Sw_out))
             alpha = np.where(ratio == 0.0, 0.0, ratio / np.where(self.mu > 0, self.mu, np.nan))
         alpha = np.where(np.isnan(alpha), math.inf, alpha)
-        return {"S": S, "lam": lam, "T": T, "flux": flux, "k": k, "alpha": alpha}
+        return {"S": S, "lam": lam, "T": T, "flux": flux, "k": k, "alpha": alpha, "lam_w": lam_w,
+                "Sw_in": Sw_in, "Sw_out": Sw_out, "geo": geo}
 
-    def unstretched(self, st: dict, path: BeltPath) -> float:
+    def unstretched(self, st: dict) -> float:
         """Unstretched length of spans and wraps (stick arc at the arriving stretch, slip arc by
         64-point Gauss-Legendre over its exponential S distribution), all pulleys in one call."""
-        S, lam, k, alpha = st["S"], st["lam"], st["k"], st["alpha"]
-        n = self.n
-        L = sum(sp.length / lam[i] for i, sp in enumerate(path.spans))
-        th = np.array([arc.wrap for arc in path.arcs])
+        lam, k, alpha, geo = st["lam"], st["k"], st["alpha"], st["geo"]
+        L = float(np.sum(geo.free_length_m / lam))
+        th = geo.contact_arc_rad
         a = np.minimum(alpha, th)
-        lam_in = np.roll(lam, 1)
-        S_in = np.roll(S, 1)
-        sgn = np.sign(S - S_in)
+        lam_in = st["lam_w"]
+        S_in = st["Sw_in"]
+        sgn = np.sign(st["Sw_out"] - S_in)
         L += float(np.sum(self.R * (th - a) / lam_in))
         slip = a > 0.0
         if np.any(slip):
@@ -391,26 +663,76 @@ class _Layout:
     def solve_level(self, path: BeltPath, L_nat: float, tau: np.ndarray) -> tuple[float, dict]:
         """x (S arriving at the driver) from the length closure; _Slack if the belt is too long."""
         off = self.offsets(tau)
-        x_min = float(-np.min(off))
+        # every span's S above zero and, with bending, above c of both its pulleys (module notes)
+        x_min = float(np.max(np.maximum(self.cb, np.roll(self.cb, -1)) - off))
         scale = max(float(np.max(np.abs(off))), 1e-3 * self.EA, 1.0)
         x_lo = x_min + 1e-10 * scale
-        res = lambda x: L_nat - self.unstretched(self.state(x, off), path)
+
+        def res(x: float, geo: Junctions | None = None) -> float:
+            try:
+                st = self.state(x, off, path, geo)
+            except _Slack:
+                return -1.0  # too little tension for the belt to wrap: as slack
+            return L_nat - self.unstretched(st)
+
         # low tension: the belt laid on the path needs more unstretched length than it has (res < 0)
-        if res(x_lo) >= 0:
-            raise _Slack()
-        x_hi = x_min + scale
-        for _ in range(200):
-            if res(x_hi) > 0:
+        def bracket(geo: Junctions | None) -> float:
+            x_hi = x_min + scale
+            for _ in range(200):
+                if res(x_hi, geo) > 0:
+                    return x_hi
+                x_hi = x_min + 2.0 * (x_hi - x_min)
+            raise AnalyticError("could not bracket the span tensions")  # pragma: no cover
+
+        if self.EI == 0.0:
+            if res(x_lo) >= 0:
+                raise _Slack()
+            x = brentq(res, x_lo, bracket(None), xtol=1e-13 * scale, rtol=1e-15, maxiter=300)
+            return x, self.state(x, off, path)
+        # with bending the junctions follow the tensions: the closure solved with the junctions held
+        # (cheap), the junctions updated at the solution, until the level stops moving (a fast
+        # fixed point: the junctions change the length by parts in 1e5 per N); the last solution's
+        # level (or the bracket's top) starts it
+        geo = None
+        for x0 in ((self._x_hint,) if self._x_hint is not None else ()) + (x_min + scale,):
+            try:
+                geo = junctions(path, self.EI, max(x0, x_min + 0.5 * scale) + off)
                 break
-            x_hi = x_min + 2.0 * (x_hi - x_min)
-        else:  # pragma: no cover
-            raise AnalyticError("could not bracket the span tensions")
-        x = brentq(res, x_lo, x_hi, xtol=1e-13 * scale, rtol=1e-15, maxiter=300)
-        return x, self.state(x, off)
+            except _Slack:
+                pass
+        x = None
+        for _ in range(60):
+            try:
+                if geo is None or res(x_lo, geo) >= 0:
+                    raise ValueError("no bracket")
+                if x is None:
+                    x_new = brentq(res, x_lo, bracket(geo), args=(geo,), xtol=1e-13 * scale, rtol=1e-15,
+                                   maxiter=300)
+                else:  # the root moves little from one junction update to the next: a narrow bracket
+                    x_new = _root_near(lambda v: res(v, geo), x, max(1e-6 * scale, 4.0 * dx), x_lo,
+                                       xtol=1e-13 * scale)
+                dx = abs(x_new - x) if x is not None else 0.0
+                geo = junctions(path, self.EI, x_new + off)
+            except (ValueError, _Slack):  # no bracket with these junctions: the exact closure, slowly
+                if res(x_lo) >= 0:
+                    raise _Slack() from None
+                x = brentq(res, x_lo, bracket(None), xtol=1e-13 * scale, rtol=1e-15, maxiter=300)
+                # below some level the belt cannot wrap every pulley (res = -1 there): a "root" at
+                # that edge, where res jumps to > 0, is a belt too long for the layout
+                if not abs(res(x)) <= 1e-9 * L_nat:
+                    raise _Slack() from None
+                geo = junctions(path, self.EI, x + off)
+                break
+            if x is not None and abs(x_new - x) <= 1e-11 * scale:
+                x = x_new
+                break
+            x = x_new
+        self._x_hint = x
+        return x, self.state(x, off, path, geo)
 
     def speeds(self, st: dict) -> np.ndarray:
-        lam_in = np.roll(st["lam"], 1)
-        w = self.sg * lam_in * st["flux"] / self.R
+        """Creep: every stick arc moves with the belt arriving on it (at its wrap force S - c)."""
+        w = self.sg * st["lam_w"] * st["flux"] / self.R
         w[self.d] = self.omega_d
         return w
 
@@ -440,9 +762,9 @@ class _Layout:
         t = p.tensioner
         return t.preload_Nm - t.spring_stiffness_N_m_rad * (theta - p.arm_angle_nominal_rad)
 
-    def arm_residual(self, theta: float, S: np.ndarray, path: BeltPath, omega_t: float) -> tuple[float, float]:
+    def arm_residual(self, theta: float, S: np.ndarray, geo: Junctions, omega_t: float) -> tuple[float, float]:
         p = self.route[self.t]
-        F = hub_loads(path, S)[self.t]
+        F = hub_loads(None, S, geo.directions)[self.t]
         r = _arm_centre(p, theta) - np.asarray(p.tensioner.pivot_m, dtype=float)
         hub_moment = _cross(r, F)
         bearing = p.bearing_damping_N_m_s * omega_t
@@ -562,25 +884,85 @@ def format_layout_table(ls: LayoutState, title: str = "") -> str:
 
 @dataclass(frozen=True)
 class RestState:
-    """The belt at rest on the layout: uniform tension, the tensioner arm (if any) in equilibrium."""
+    """The belt at rest on the layout: the spans' tension, the tensioner arm (if any) in equilibrium."""
 
-    tension_N: float
+    tension_N: float  # every span's tension (the wraps carry tension_N - EI / (2 R^2) with bending)
     natural_length_m: float
-    path: BeltPath
+    path: BeltPath  # the straight path at the arm angle (where the simulator lays the belt)
     arm_angle_rad: float | None  # None without a tensioner
 
 
-def rest_state(drive, constitutive: str = "ancf") -> RestState:
+def rest_state(drive, constitutive: str = "ancf", *, bending: bool = True) -> RestState:
     """The static equilibrium of belt and tensioner arm at rest (no speed, no loads, no centrifugal
-    term): a uniform tension ``T`` with ``L_path(theta) = lam(T) L_nat`` and the arm balanced,
-    ``M_spring(theta) + ((C - P) x T (t_out - t_in))_z = 0``.  With ``belt.initial_tension_N`` the
-    tension is given and the natural length follows; with ``belt.natural_length_m`` both the arm
-    angle and the tension are solved for.  Without a tensioner this is the layout at ``center_m``.
+    term): one tension ``T`` in every span, the length closure and the arm balanced,
+    ``M_spring(theta) + ((C - P) x T (t_out - t_in))_z = 0``.
+
+    The natural length: ``belt.natural_length_m``, or with ``belt.initial_tension_N = T0`` that of
+    the straight-span model with the uniform tension T0 (``L_path(theta0) / lam(T0)``, the arm at
+    ``theta0`` where the spring balances T0 on straight spans) -- as the simulator builds the belt.
+    Without bending stiffness (``bending=False`` or ``EI = 0``) and with T0 given, the rest state
+    is exactly that (``T = T0``); with bending, ``T`` and the arm angle follow from the closure with
+    the wraps' force ``T - EI / (2 R^2)`` and the elastica junctions (module notes).
 
     Raises AnalyticError (field named) for a natural length that does not fit the layout and
     NoTensionerEquilibrium for an arm that balances nowhere in its range.
     """
-    return _rest_state(_Layout(drive, constitutive, False, need_driver=False))
+    return _rest_state(_Layout(drive, constitutive, False, need_driver=False, bending=bending))
+
+
+def _rest_tension(lay: "_Layout", path: BeltPath, L_nat: float) -> tuple[float, Junctions]:
+    """The span tension of the belt at rest on ``path`` with natural length ``L_nat`` (one tension
+    in all spans, the wraps at T - c), and its junctions; _Slack if the belt does not fit tight."""
+    n = lay.n
+    lam_of = lambda T: float(stretch_from_tension(T, lay.EA, lay.law))
+    if lay.EI == 0.0:
+        lam = path.length / L_nat
+        if lam <= 1.0:
+            raise _Slack()
+        T = float(tension_from_stretch(lam, lay.EA, lay.law))
+        return T, junctions(path, 0.0, np.full(n, T))
+    c_max = float(np.max(lay.cb))
+
+    def res(T: float, geo: Junctions | None = None) -> float:
+        try:
+            if geo is None:
+                geo = junctions(path, lay.EI, np.full(n, T))
+            Sw = wrap_force(T, geo.theta_in_rad, lam_of(T))  # the wraps' force
+            if np.any(Sw <= 0.0):
+                return -1.0
+        except _Slack:
+            return -1.0
+        Lu = float(np.sum(geo.free_length_m)) / lam_of(T) + float(
+            np.sum(lay.R * geo.contact_arc_rad / np.array([lam_of(x) for x in Sw])))
+        return L_nat - Lu
+
+    lo = c_max * (1.0 + 1e-9) + 1e-9
+    if res(lo) >= 0.0:
+        raise _Slack()
+    hi = max(2.0 * lo, 1e-3 * lay.EA)
+    for _ in range(200):
+        if res(hi) > 0.0:
+            break
+        hi *= 2.0
+    # the junctions held while the closure is solved, then updated, to a fixed point (as in
+    # _Layout.solve_level); the exact closure where that does not bracket
+    T = None
+    try:
+        geo = junctions(path, lay.EI, np.full(n, hi))
+        for _ in range(60):
+            if res(lo, geo) >= 0.0 or res(hi, geo) <= 0.0:
+                raise ValueError("no bracket")
+            T_new = brentq(res, lo, hi, args=(geo,), xtol=1e-12 * hi, rtol=1e-15, maxiter=300)
+            geo = junctions(path, lay.EI, np.full(n, T_new))
+            if T is not None and abs(T_new - T) <= 1e-11 * hi:
+                T = T_new
+                break
+            T = T_new
+    except (ValueError, _Slack):
+        T = brentq(res, lo, hi, xtol=1e-12 * hi, rtol=1e-15, maxiter=300)
+    if not abs(res(T)) <= 1e-9 * L_nat:  # the edge below which the belt cannot wrap: too long a belt
+        raise _Slack()
+    return float(T), junctions(path, lay.EI, np.full(n, T))
 
 
 def _rest_state(lay: "_Layout") -> RestState:
@@ -591,27 +973,42 @@ def _rest_state(lay: "_Layout") -> RestState:
     if T0 is not None and T0 <= 0:
         raise AnalyticError("belt.initial_tension_N: must be positive for a belt in contact")
     lam_of = lambda T: float(stretch_from_tension(T, lay.EA, lay.law))
+    straight = lambda S, pa: junctions(pa, 0.0, S)
     if lay.t is None:
         path = layout_path(drive)
         if T0 is not None:
-            return RestState(float(T0), path.length / lam_of(T0), path, None)
-        L_nat = float(b.natural_length_m)
-        if L_nat >= path.length:
+            L_nat = path.length / lam_of(T0)
+        else:
+            L_nat = float(b.natural_length_m)
+            if L_nat >= path.length:
+                raise AnalyticError(
+                    f"belt.natural_length_m: {L_nat:.6g} m is not shorter than the belt path "
+                    f"{path.length:.6g} m: the belt does not fit the layout tight (no tension)")
+        if T0 is not None and lay.EI == 0.0:
+            return RestState(float(T0), L_nat, path, None)
+        try:
+            T, _ = _rest_tension(lay, path, L_nat)
+        except _Slack:
             raise AnalyticError(
-                f"belt.natural_length_m: {L_nat:.6g} m is not shorter than the belt path "
-                f"{path.length:.6g} m: the belt does not fit the layout tight (no tension)")
-        T = float(tension_from_stretch(path.length / L_nat, lay.EA, lay.law))
+                f"belt: the belt of natural length {L_nat:.6g} m is too loose to wrap every pulley with "
+                f"its bending stiffness (EI = {lay.EI:g} N m^2)") from None
         return RestState(T, L_nat, path, None)
     pt = lay.route[lay.t]
     if T0 is not None:
         def g_rest(theta: float) -> float:
             pa = layout_path(drive, {pt.name: theta})
-            return lay.arm_residual(theta, np.full(n, float(T0)), pa, 0.0)[0]
+            return lay.arm_residual(theta, np.full(n, float(T0)), straight(np.full(n, float(T0)), pa), 0.0)[0]
 
         th = lay.find_arm(g_rest, f"at rest with belt.initial_tension_N = {T0:g} N")
         path = layout_path(drive, {pt.name: th})
-        return RestState(float(T0), path.length / lam_of(T0), path, th)
-    L_nat = float(b.natural_length_m)
+        L_nat = path.length / lam_of(T0)
+        if lay.EI == 0.0:
+            return RestState(float(T0), L_nat, path, th)
+        what = (f"at rest with the natural length {L_nat:.6g} m of belt.initial_tension_N = {T0:g} N and "
+                f"the belt's bending stiffness")
+    else:
+        L_nat = float(b.natural_length_m)
+        what = f"at rest with belt.natural_length_m = {L_nat:g} m"
     lo, hi = pt.tensioner.angle_range_rad
     longest = 0.0
     for x in np.linspace(lo, hi, 49):
@@ -624,25 +1021,21 @@ def _rest_state(lay: "_Layout") -> RestState:
             f"belt.natural_length_m: {L_nat:.6g} m is not shorter than the longest belt path "
             f"{longest:.6g} m the tensioner's angle_range_rad allows: the belt cannot be tight")
 
-    def tension_at(theta: float) -> tuple[float, BeltPath]:
-        pa = layout_path(drive, {pt.name: theta})
-        lam = pa.length / L_nat
-        if lam <= 1.0:
-            raise _Slack()
-        return float(tension_from_stretch(lam, lay.EA, lay.law)), pa
-
     def g_rest_L(theta: float) -> float:
-        T, pa = tension_at(theta)
-        return lay.arm_residual(theta, np.full(n, T), pa, 0.0)[0]
+        pa = layout_path(drive, {pt.name: theta})
+        T, geo = _rest_tension(lay, pa, L_nat)
+        return lay.arm_residual(theta, np.full(n, T), geo, 0.0)[0]
 
-    th = lay.find_arm(g_rest_L, f"at rest with belt.natural_length_m = {L_nat:g} m")
-    T, path = tension_at(th)
+    th = lay.find_arm(g_rest_L, what)
+    path = layout_path(drive, {pt.name: th})
+    T, _ = _rest_tension(lay, path, L_nat)
     return RestState(T, L_nat, path, th)
 
 
 def layout_steady_state(drive, closure: str = "length", constitutive: str = "ancf", *,
-                        centrifugal: bool = True) -> LayoutState:
-    """Steady state of any layout by creep theory (module notes).
+                        centrifugal: bool = True, bending: bool = True) -> LayoutState:
+    """Steady state of any layout by creep theory (module notes); ``bending=False`` leaves the
+    belt's bending stiffness out (straight spans tangent to the pulleys).
 
     Raises
     ------
@@ -660,7 +1053,7 @@ def layout_steady_state(drive, closure: str = "length", constitutive: str = "anc
                             "'length' closure (the classical T_tight + T_slack = 2 T0 is a two-pulley rule)")
     if constitutive not in ("ancf", "linear"):
         raise AnalyticError(f"constitutive must be 'ancf' or 'linear', not {constitutive!r}")
-    lay = _Layout(drive, constitutive, centrifugal)
+    lay = _Layout(drive, constitutive, centrifugal, bending=bending)
     b = drive.belt
     n = lay.n
     T0 = b.initial_tension_N
@@ -688,12 +1081,12 @@ def layout_steady_state(drive, closure: str = "length", constitutive: str = "anc
         def g_run(theta: float) -> float:
             pa = layout_path(drive, {pt.name: theta})
             w_, _, st_ = solve_at(pa)
-            return lay.arm_residual(theta, st_["S"], pa, w_[lay.t])[0]
+            return lay.arm_residual(theta, st_["S"], st_["geo"], w_[lay.t])[0]
 
         theta = lay.find_arm(g_run, "running")
         path = layout_path(drive, {pt.name: theta})
         w, tau, st = solve_at(path)
-        res, hub_m = lay.arm_residual(theta, st["S"], path, w[lay.t])
+        res, hub_m = lay.arm_residual(theta, st["S"], st["geo"], w[lay.t])
         c = _arm_centre(pt, theta)
         band = _friction_band(lay, g_run, theta, pt.tensioner.friction_torque_Nm)
         tens_state = TensionerState(pulley=pt.name, arm_angle_rad=theta, spring_torque_Nm=lay.spring(theta),
@@ -701,20 +1094,26 @@ def layout_steady_state(drive, closure: str = "length", constitutive: str = "anc
                                     rest_arm_angle_rad=rest_theta, rest_tension_N=rest.tension_N,
                                     friction_band_rad=band)
 
-    S, T, lam, alpha = st["S"], st["T"], st["lam"], st["alpha"]
+    S, T, lam, alpha, geo = st["S"], st["T"], st["lam"], st["alpha"], st["geo"]
 
     # gross slip ------------------------------------------------------------
-    for i, arc in enumerate(path.arcs):
-        if alpha[i] > arc.wrap:
-            S_in, S_out = S[(i - 1) % n], S[i]
-            R, mu, th = lay.R[i], lay.mu[i], arc.wrap
+    F = hub_loads(None, S, geo.directions)
+    for i in range(n):
+        th = float(geo.contact_arc_rad[i])
+        if th == 0.0 and lay.EI > 0.0:  # a point contact (bending): friction at the point, mu |F_hub|
+            cap = lay.R[i] * lay.mu[i] * math.hypot(*F[i])
+            if abs(tau[i]) > cap:
+                raise GrossSlip(abs(tau[i]), cap, lay.names[i])
+            continue
+        if alpha[i] > th:
+            S_in, S_out = st["Sw_in"][i], st["Sw_out"][i]  # the wrap's force at its ends
+            R, mu = lay.R[i], lay.mu[i]
             cap = R * S_in * ((1.0 - math.exp(-mu * th)) if S_in > S_out else (math.exp(mu * th) - 1.0))
             raise GrossSlip(abs(tau[i]), cap, lay.names[i])
 
-    F = hub_loads(path, S)
     pulleys: dict[str, PulleyState] = {}
     for i, p in enumerate(lay.route):
-        th = path.arcs[i].wrap
+        th = float(geo.contact_arc_rad[i])
         a = min(alpha[i], th)
         if p.drive.kind == "speed":
             role = "driver"
@@ -727,16 +1126,16 @@ def layout_steady_state(drive, closure: str = "length", constitutive: str = "anc
         pulleys[p.name] = PulleyState(
             name=p.name, role=role, radius_m=float(lay.R[i]), omega_rad_s=float(w[i]),
             torque_Nm=float(tau[i]), mu=float(lay.mu[i]), wrap_rad=th, stick_arc_rad=th - a,
-            slip_arc_rad=a, zones=("stick", "slip") if a > 0 else ("stick",),
+            slip_arc_rad=a, zones=("point",) if th == 0.0 else ("stick", "slip") if a > 0 else ("stick",),
             T_in_N=float(T[(i - 1) % n]), T_out_N=float(T[i]), S_in_N=float(S[(i - 1) % n]),
             S_out_N=float(S[i]), flux_m_s=float(st["flux"]), centrifugal_k_N=float(st["k"]),
             EA_N=lay.EA, constitutive=constitutive,
         )
     spans = tuple(
         SpanState(from_pulley=lay.names[i], to_pulley=lay.names[(i + 1) % n], tension_N=float(T[i]),
-                  S_N=float(S[i]), stretch=float(lam[i]), length_m=sp.length,
-                  direction=(float(sp.direction[0]), float(sp.direction[1])))
-        for i, sp in enumerate(path.spans)
+                  S_N=float(S[i]), stretch=float(lam[i]), length_m=float(geo.free_length_m[i]),
+                  direction=(float(geo.directions[i, 0]), float(geo.directions[i, 1])))
+        for i in range(n)
     )
     return LayoutState(
         closure=closure, constitutive=constitutive, centrifugal=bool(centrifugal),
