@@ -62,33 +62,41 @@ speed use that radius.  ``thickness_m = 0`` is the paper's centreline contact.
 Bending stiffness
 -----------------
 With ``bending=True`` (the default) the belt's bending stiffness
-``EI = youngs_modulus_Pa * inertia_m4`` enters through the exact elastica of
-the junction where a span meets a wrap (:func:`elastica_tail`).  Along a
-free belt ``n.t + EI kappa^2 / 2`` is constant (the first integral of the
-planar elastica), the curvature is continuous at the lift-off point and
-equals ``1/R`` there, and on the wrap the curvature is constant.  So, with
-``S`` the span's tension (``T - m v^2`` when moving) and ``lam_b^2 = EI / S``:
+``EI = youngs_modulus_Pa * inertia_m4`` enters through the exact planar
+elastica of the free belt where a span meets a pulley (:func:`elastica_tail`,
+:func:`junctions`).  With ``S`` the span's tension (``T - m v^2`` when moving)
+and ``lam_b = sqrt(EI / S)``, the tail obeys ``EI theta'^2 / 2 = S (1 - cos
+theta)`` (``theta`` the belt's angle to the straight part of the span):
 
-* the belt force on every wrap is ``S - c_i``, ``c_i = EI / (2 R_i^2)``: the
-  stick-arc stretch, the slip arcs (Euler-Eytelwein on ``S - c``), the creep
-  speeds and the wrap's unstretched length use it; the torque balance
-  ``tau_i = sigma_i R_i (S_in - S_out)`` is unchanged (``c_i`` cancels);
-* the straight part of a span is the common tangent of circles of radius
-  ``R_i + EI / (2 S R_i)`` (exact: the lift-off point lies at
-  ``theta_c = 2 asin(lam_b / (2 R))`` past the foot of that tangent), so span
-  directions, hub loads and the tensioner's moment follow the stand-off;
-* the belt touches the pulley on the wrap between the feet less
-  ``theta_c`` at each end, and each junction adds ``R sin(theta_c) +
-  2 lam_b (1 - cos(theta_c / 2))`` of free belt (from the foot to the
-  lift-off point) to its span.
+* on a wrap the curvature is ``1/R`` up to the lift-off point, which lies
+  ``theta_c = 2 asin(lam_b / (2 R))`` past the foot of the span's straight
+  part; that straight part is the common tangent of circles of radius
+  ``R + EI / (2 S R)`` (exact), so span directions, hub loads and the
+  tensioner's moment follow the stand-off; the belt touches the pulley over the
+  turning between the feet less ``theta_c`` at each end, and each junction
+  adds ``R sin(theta_c) + 2 lam_b (1 - cos(theta_c / 2))`` of free belt;
+* where the belt turns over a pulley by less than its two tails' ``theta_c``
+  it touches it at a point (``contact_arc`` 0, zones ``("point",)``): the two
+  tails meet there with one curvature, below ``1/R``; friction at the point
+  carries up to ``mu |F_hub| R`` of torque, more is gross slip;
+* the belt's constitutive force where it touches the pulley, which sets its
+  stretch there, is ``N = S - 3 lam^3 S (1 - cos theta)`` (``S - 3 lam^3 EI /
+  (2 R^2)`` on a wrap; :func:`wrap_force`): the belt's own bending law (the
+  paper's element, bending energy ``EI/2 |r_xx|^2`` per unit unstretched
+  length) makes the force vector of a curved belt carry ``EI lam^3 kappa^2``
+  beside ``N``; a Kirchhoff rod would have ``S - EI / (2 R^2)``.  The
+  stick-arc stretch, the slip arcs (Euler-Eytelwein on ``N``), the creep speeds
+  and the wraps' unstretched length use it; the torque balance
+  ``tau_i = sigma_i R_i (S_in - S_out)`` is unchanged (the offsets cancel).
 
 Each junction is that of a semi-infinite span (the tails decay as
-``exp(-x / lam_b)``; a span much longer than ``lam_b`` is assumed).  A span
-with ``S <= c`` on either of its pulleys cannot wrap it (the wrap's force would
-be compressive): the solver treats it as slack.  The natural length given by
-``belt.initial_tension_N`` is that of the straight-span model (as the
-simulator builds the belt), so the rest tension with bending differs from
-``T0`` slightly.  ``bending=False`` gives the straight-span model (spans
+``exp(-x / lam_b)``; spans much longer than ``lam_b`` are assumed), and the
+tail's shape is the Kirchhoff rod's (the two laws differ in it by the strain,
+0.2-5 %).  A level of tension at which the belt cannot wrap every pulley
+(compressive ``N``, or ``lam_b >= 2 R``) is treated as slack.  The natural
+length given by ``belt.initial_tension_N`` is that of the straight-span model
+(as the simulator builds the belt), so the rest tension with bending differs
+from ``T0`` slightly.  ``bending=False`` gives the straight-span model (spans
 tangent to the pulleys, the paper's analytical model).  The two-pulley solver
 (:mod:`beltdrive.analytic`) has no bending stiffness.
 
