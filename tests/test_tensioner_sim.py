@@ -20,8 +20,8 @@ Verified here, each against a computation of its own:
 
 The test drive (not an example): the paper's belt with its material damping lowered to 1000 Pa s
 (the damping's axial mode sets the stable step, 2.6e-5 s at 36 elements) and its bending
-stiffness lowered a hundredfold (the analytic steady state has none; with the paper's EI the
-arm's rest angle moves by 0.6 deg, 0.04 deg with a tenth of it, measured), a back-side tensioner
+stiffness lowered a hundredfold (so that these checks do not rest on the analytic bending model,
+which tests/test_bending_steady.py checks with the paper's EI), a back-side tensioner
 pulley of radius 0.08 m whose wrap (47 deg) spans four of the 54 elements (three of 36 in the
 frictionless release).  At 36 elements (step 1.5e-5 s) the steady checks are off by up to 1.1 %
 (the driver's torque against its span tensions), at 54 (1e-5 s) by 0.1 % (speed loss 0.7 %):

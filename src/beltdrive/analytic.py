@@ -840,6 +840,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="belt law: 'ancf' = T = EA lam (lam^2-1)/2 as in the simulator (default), "
              "'linear' = T = EA (lam-1)",
     )
+    p.add_argument("--no-bending", action="store_true",
+                   help="a layout: leave the belt's bending stiffness out (straight spans tangent to the "
+                        "pulleys); the two-pulley solution has none anyway")
     p.add_argument("--no-centrifugal", action="store_true",
                    help="leave out the centrifugal term m v^2 (default: included)")
     p.add_argument("--json", metavar="FILE", default=None, help="also write the results as JSON to FILE")
@@ -901,6 +904,7 @@ def run_cli(args: argparse.Namespace) -> int:
             ss = lsm.layout_steady_state(
                 drive, closure=closure, constitutive=getattr(args, "constitutive", "ancf"),
                 centrifugal=not getattr(args, "no_centrifugal", False),
+                bending=not getattr(args, "no_bending", False),
             )
         else:
             ss = steady_state_from_drive(

@@ -219,6 +219,7 @@ class LayoutState:
     hub_load_N: dict[str, tuple[float, float]] = field(default_factory=dict)
     tensioners: dict[str, TensionerState] = field(default_factory=dict)
     path: BeltPath | None = None
+    EI_N_m2: float = 0.0  # the bending stiffness the solution used (0: straight spans)
 
     @property
     def tight_N(self) -> float:
@@ -246,6 +247,7 @@ class LayoutState:
             "flux_m_s": self.flux_m_s,
             "EA_N": self.EA_N,
             "rho_A_kg_m": self.rho_A_kg_m,
+            "bending_EI_N_m2": self.EI_N_m2,
             "spans": [{"from": s.from_pulley, "to": s.to_pulley, "tension_N": s.tension_N,
                        "length_m": s.length_m} for s in self.spans],
             "pulleys": {
@@ -856,7 +858,9 @@ def _slackest(lay: _Layout, path: BeltPath, L_nat: float) -> str:
 def format_layout_table(ls: LayoutState, title: str = "") -> str:
     """A fixed-width text table of a layout's steady state."""
     L = [f"analytical steady state of the layout{': ' + title if title else ''}",
-         f"  closure {ls.closure}, constitutive {ls.constitutive}, centrifugal {'on' if ls.centrifugal else 'off'}"]
+         f"  closure {ls.closure}, constitutive {ls.constitutive}, centrifugal {'on' if ls.centrifugal else 'off'}, "
+         + (f"bending stiffness EI = {ls.EI_N_m2:.4g} N m^2 (elastica junctions)" if ls.EI_N_m2 > 0
+            else "no bending stiffness (straight spans)")]
     rows = [("initial tension T0", ls.T0_N, "N"), ("tension at rest", ls.rest_tension_N, "N"),
             ("natural length", ls.natural_length_m, "m"),
             ("belt path length", ls.path_length_m, "m"), ("belt thickness", ls.thickness_m, "m"),
@@ -1153,7 +1157,7 @@ def layout_steady_state(drive, closure: str = "length", constitutive: str = "anc
         sides={p.name: p.wrap for p in lay.route},
         hub_load_N={lay.names[i]: (float(F[i, 0]), float(F[i, 1])) for i in range(n)},
         tensioners={} if tens_state is None else {tens_state.pulley: tens_state},
-        path=path,
+        path=path, EI_N_m2=lay.EI,
     )
 
 
