@@ -119,24 +119,43 @@ def prepare(system, announce: bool = True) -> dict:
     return {"compile_time_s": elapsed, "kernels_compiled": _misses() > before}
 
 
-def warm(examples: tuple[str, ...] = ("cepon2009_steady.toml", "cepon2009_moreau.toml")) -> float:
-    """Load or compile the kernels of both integrators once, on the examples' drives with a
-    coarse mesh (Numba specialises on types, not sizes); returns the time taken [s].
+#: the drive the kernels are compiled on (the paper's two-pulley drive on a coarse mesh; Numba
+#: specialises on types, not sizes), once per integrator
+_WARM_DRIVE = {
+    "name": "kernel_warm_up",
+    "belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1.0e8, "damping_Pa_s": 5000.0, "area_m2": 1.0e-4,
+             "inertia_m4": 2.08e-10, "elements": 8, "initial_tension_N": 550.0},
+    "pulleys": [
+        {"name": "driver", "center_m": [0.0, 0.0], "radius_m": 0.08125, "inertia_kg_m2": 0.02, "friction": 0.8,
+         "drive": {"kind": "speed", "profile": {"type": "ramp", "value": 60.0, "ramp_time_s": 0.3}}},
+        {"name": "driven", "center_m": [0.253, 0.0], "radius_m": 0.08125, "inertia_kg_m2": 0.02, "friction": 0.8,
+         "drive": {"kind": "torque", "profile": {"type": "ramp", "value": -45.0, "ramp_time_s": 0.3}}},
+    ],
+    "contact": {"penalty_stiffness_N_m": 5.0e6, "penalty_damping_N_s_m": 3.0e2, "model_step_s": 4.0e-6},
+    "solver": {"step_s": 5.0e-6, "t_end_s": 1.5, "output_interval_s": 1.0e-3},
+    "output": {"window_s": [1.0, 1.5]},
+}
+
+
+def warm(integrators: tuple[str, ...] = ("rk4", "moreau_jean")) -> float:
+    """Load or compile the kernels of both integrators once, on the paper's drive with a coarse
+    mesh (:data:`_WARM_DRIVE`, in the module so that it works where the package is installed
+    without the repository's examples); returns the time taken [s].
 
     ``make test`` calls this (``python -m beltdrive.kernel_cache``) before it spreads the suite
     over several processes, so that they load the kernels instead of all compiling them at once.
     """
-    import tomllib
-    from pathlib import Path
+    import copy
 
     from .engine.build import build
     from .model import parse_drive
 
     start = time.perf_counter()
-    root = Path(__file__).resolve().parents[2] / "examples"
-    for name in examples:
-        data = tomllib.loads((root / name).read_text())
-        data["belt"]["elements"] = 8
+    for integrator in integrators:
+        data = copy.deepcopy(_WARM_DRIVE)
+        if integrator != "rk4":  # as examples/cepon2009_moreau.toml
+            data.pop("contact")
+            data["solver"].update(integrator=integrator, theta=0.6, step_s=5.0e-5)
         drive = parse_drive(data)
         system = build(drive)
         if drive.solver.integrator == "moreau_jean":
