@@ -318,11 +318,10 @@ def hub_loads(path: BeltPath | None, S: np.ndarray, directions: np.ndarray | Non
     return S[:, None] * t - np.roll(S, 1)[:, None] * np.roll(t, 1, axis=0)
 
 
-def elastica_tail(EI: float, R, S, theta=None) -> tuple:
+def elastica_tail(EI: float, R: float, S: float, theta: float | None = None) -> tuple[float, float, float]:
     """The free belt of bending stiffness ``EI`` [N m^2] between a span under tension ``S`` [N]
     and its contact with a pulley of (centreline) radius ``R`` [m]: the exact planar elastica of
-    a semi-infinite tail (module notes, *Bending stiffness*).  ``R``, ``S`` and ``theta`` may be
-    arrays (element-wise).
+    a semi-infinite tail (module notes, *Bending stiffness*).
 
     With ``lam_b = sqrt(EI / S)`` and ``theta`` the tail's angle to its straight part:
     ``EI theta'^2 / 2 = S (1 - cos theta)``.  The tail leaves the pulley turned by ``theta_t``
@@ -348,25 +347,22 @@ def elastica_tail(EI: float, R, S, theta=None) -> tuple:
     ValueError
         If ``S <= 0`` or, on a wrap, ``lam_b >= 2 R`` (no wrapped solution).
     """
-    R = np.asarray(R, dtype=float)
-    S = np.asarray(S, dtype=float)
     if EI == 0.0:
-        z = np.zeros(np.broadcast(R, S).shape)
-        return z, z.copy(), z.copy()
-    if not np.all(S > 0.0):
+        return 0.0, 0.0, 0.0
+    if not S > 0.0:
         raise ValueError(f"span tension must be positive for the elastica junction, got {S!r}")
-    lam = np.sqrt(EI / S)
+    lam = math.sqrt(EI / S)
     if theta is None:
         sh = lam / (2.0 * R)
-        if np.any(sh >= 1.0):
-            raise ValueError(f"the belt is too stiff to wrap a pulley of radius {R} m at {S} N "
-                             f"(sqrt(EI/S) = {lam} m >= 2 R)")
-        th = 2.0 * np.arcsin(sh)
+        if sh >= 1.0:
+            raise ValueError(f"the belt is too stiff to wrap a pulley of radius {R:g} m at {S:g} N "
+                             f"(sqrt(EI/S) = {lam:g} m >= 2 R)")
+        th = 2.0 * math.asin(sh)
         off = EI / (2.0 * S * R)
     else:
-        th = np.asarray(theta, dtype=float)
-        off = R * (np.cos(th) - 1.0) + 2.0 * lam * np.sin(0.5 * th)
-    return th, off, R * np.sin(th) + 2.0 * lam * (1.0 - np.cos(0.5 * th))
+        th = float(theta)
+        off = R * (math.cos(th) - 1.0) + 2.0 * lam * math.sin(0.5 * th)
+    return th, off, R * math.sin(th) + 2.0 * lam * (1.0 - math.cos(0.5 * th))
 
 
 #: the factor of ``EI kappa^2 / 2`` in the drop of the belt's constitutive axial force from a span
@@ -438,22 +434,14 @@ def junctions(path: BeltPath, EI: float, S: np.ndarray) -> Junctions:
     lam_in = [lam_out[i - 1] for i in range(n)]
     two_pi = 2.0 * math.pi
 
-    def tail(i: int, Sv: float, lam: float, th: float | None) -> tuple[float, float, float]:
-        # elastica_tail for one end, in floats (the same formulas)
-        Ri = R[i]
-        if th is None:
-            sh = lam / (2.0 * Ri)
-            if sh >= 1.0:
-                raise _Slack()
-            t = 2.0 * math.asin(sh)
-            off = EI / (2.0 * Sv * Ri)
-        else:
-            t = th
-            off = Ri * (math.cos(t) - 1.0) + 2.0 * lam * math.sin(0.5 * t)
-        return t, off, Ri * math.sin(t) + 2.0 * lam * (1.0 - math.cos(0.5 * t))
+    def tail(i: int, Sv: float, th: float | None) -> tuple[float, float, float]:
+        try:
+            return elastica_tail(EI, R[i], Sv, th)
+        except ValueError:
+            raise _Slack() from None
 
-    t_out = [tail(i, S[i], lam_out[i], None) for i in range(n)]  # span i leaving pulley i
-    t_in = [tail(i, S_in[i], lam_in[i], None) for i in range(n)]  # span i-1 arriving on pulley i
+    t_out = [tail(i, S[i], None) for i in range(n)]  # span i leaving pulley i
+    t_in = [tail(i, S_in[i], None) for i in range(n)]  # span i-1 arriving on pulley i
     th_c_out = [x[0] for x in t_out]
     th_c_in = [x[0] for x in t_in]
     point = [False] * n
@@ -485,9 +473,9 @@ def junctions(path: BeltPath, EI: float, S: np.ndarray) -> Junctions:
             if pt:  # point contact: one curvature on both tails, turning = theta_in + theta_out
                 ai, bo = 1.0 / lam_in[i], 1.0 / lam_out[i]
                 x = 2.0 * math.atan2(bo * math.sin(0.5 * tr), ai + bo * math.cos(0.5 * tr))
-                new_in, new_out = tail(i, S_in[i], lam_in[i], x), tail(i, S[i], lam_out[i], tr - x)
+                new_in, new_out = tail(i, S_in[i], x), tail(i, S[i], tr - x)
             elif point[i]:
-                new_in, new_out = tail(i, S_in[i], lam_in[i], None), tail(i, S[i], lam_out[i], None)
+                new_in, new_out = tail(i, S_in[i], None), tail(i, S[i], None)
             else:
                 continue
             change = max(change, abs(new_in[1] - t_in[i][1]), abs(new_out[1] - t_out[i][1]))
@@ -618,8 +606,9 @@ class _Layout:
         if geo is None:
             geo = junctions(path, self.EI, S)
         # the belt force at the two ends of every wrap, S cos(theta_tail) (S - EI/(2R^2) on a wrap)
-        lam0 = 1.0 + S / self.EA  # the stretch in wrap_force's first-order factor lam^3
-        Sw_in = wrap_force(np.roll(S, 1), geo.theta_in_rad, np.roll(lam0, 1))
+        lam0 = np.asarray(_stretch_from_S(np.maximum(S, 0.0), self.EA, 0.0, self.law), dtype=float) \
+            if self.EI > 0.0 else 1.0  # the spans' stretch, wrap_force's factor lam^3
+        Sw_in = wrap_force(np.roll(S, 1), geo.theta_in_rad, np.roll(lam0, 1) if self.EI > 0.0 else 1.0)
         Sw_out = wrap_force(S, geo.theta_out_rad, lam0)
         if self.EI > 0.0 and (np.any(Sw_in <= 0.0) or np.any(Sw_out <= 0.0)):
             raise _Slack()
