@@ -20,6 +20,7 @@ from scipy.integrate import solve_ivp
 from beltdrive.analytic import stretch_from_tension
 from beltdrive.layout_steady import elastica_tail, hub_loads, junctions, layout_path, layout_steady_state, rest_state
 from beltdrive.model import parse_drive
+from test_layout_steady import _pulley, _torque
 
 
 # --------------------------------------------------------------------------- the elastica junction
@@ -73,14 +74,6 @@ def test_point_contact_tail_joins_the_wrap_tail_at_the_wrap_angle():
 
 
 # --------------------------------------------------------------------------- junctions of a layout
-def _pulley(name, c, R, drive=None, **kw):
-    p = {"name": name, "center_m": list(c), "radius_m": R, "inertia_kg_m2": 0.01, "friction": 0.8}
-    if drive is not None:
-        p["drive"] = drive
-    p.update(kw)
-    return p
-
-
 def _drive(pulleys, EI_factor=1.0, T0=600.0, **belt):
     b = {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1e8, "area_m2": 1e-4, "inertia_m4": 2.08e-10 * EI_factor,
          "elements": 40, "initial_tension_N": T0}
@@ -89,10 +82,6 @@ def _drive(pulleys, EI_factor=1.0, T0=600.0, **belt):
 
 
 _SPEED = {"kind": "speed", "profile": {"type": "constant", "value": 50.0}}
-
-
-def _torque(t):
-    return {"kind": "torque", "profile": {"type": "constant", "value": t}}
 
 
 def test_two_equal_pulleys_at_one_tension_lose_theta_c_of_wrap_at_each_junction():

@@ -119,28 +119,11 @@ def prepare(system, announce: bool = True) -> dict:
     return {"compile_time_s": elapsed, "kernels_compiled": _misses() > before}
 
 
-#: the drive the kernels are compiled on (the paper's two-pulley drive on a coarse mesh; Numba
-#: specialises on types, not sizes), once per integrator
-_WARM_DRIVE = {
-    "name": "kernel_warm_up",
-    "belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1.0e8, "damping_Pa_s": 5000.0, "area_m2": 1.0e-4,
-             "inertia_m4": 2.08e-10, "elements": 8, "initial_tension_N": 550.0},
-    "pulleys": [
-        {"name": "driver", "center_m": [0.0, 0.0], "radius_m": 0.08125, "inertia_kg_m2": 0.02, "friction": 0.8,
-         "drive": {"kind": "speed", "profile": {"type": "ramp", "value": 60.0, "ramp_time_s": 0.3}}},
-        {"name": "driven", "center_m": [0.253, 0.0], "radius_m": 0.08125, "inertia_kg_m2": 0.02, "friction": 0.8,
-         "drive": {"kind": "torque", "profile": {"type": "ramp", "value": -45.0, "ramp_time_s": 0.3}}},
-    ],
-    "contact": {"penalty_stiffness_N_m": 5.0e6, "penalty_damping_N_s_m": 3.0e2, "model_step_s": 4.0e-6},
-    "solver": {"step_s": 5.0e-6, "t_end_s": 1.5, "output_interval_s": 1.0e-3},
-    "output": {"window_s": [1.0, 1.5]},
-}
-
-
 def warm(integrators: tuple[str, ...] = ("rk4", "moreau_jean")) -> float:
     """Load or compile the kernels of both integrators once, on the paper's drive with a coarse
-    mesh (:data:`_WARM_DRIVE`, in the module so that it works where the package is installed
-    without the repository's examples); returns the time taken [s].
+    mesh (:data:`beltdrive.reproduce.PAPER_DRIVE` at 8 elements: Numba specialises on types, not
+    sizes; in the package, so that this works where it is installed without the repository's
+    examples; the Moreau-Jean one as ``examples/cepon2009_moreau.toml``); returns the time taken [s].
 
     ``make test`` calls this (``python -m beltdrive.kernel_cache``) before it spreads the suite
     over several processes, so that they load the kernels instead of all compiling them at once.
@@ -149,10 +132,12 @@ def warm(integrators: tuple[str, ...] = ("rk4", "moreau_jean")) -> float:
 
     from .engine.build import build
     from .model import parse_drive
+    from .reproduce import PAPER_DRIVE
 
     start = time.perf_counter()
     for integrator in integrators:
-        data = copy.deepcopy(_WARM_DRIVE)
+        data = copy.deepcopy(PAPER_DRIVE)
+        data["belt"]["elements"] = 8
         if integrator != "rk4":  # as examples/cepon2009_moreau.toml
             data.pop("contact")
             data["solver"].update(integrator=integrator, theta=0.6, step_s=5.0e-5)
