@@ -101,8 +101,9 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
         s = rec.data["contact_set"][-1][on]
         ts.append(t)
         om_b.append(_belt_omega(sysm, y))
-        stick_frac.append(np.mean(s == SET_STICKING))
-        slide_frac.append(np.mean(s == SET_SLIDING))
+        # (no point in contact: not a fraction; the Moreau-Jean start has none before its first step)
+        stick_frac.append(np.mean(s == SET_STICKING) if s.size else np.nan)
+        slide_frac.append(np.mean(s == SET_SLIDING) if s.size else np.nan)
         sumN.append(rec.data["lambda_N_N"][-1].sum())
         sumT.append(rec.data["lambda_T_N"][-1].sum())
 
