@@ -128,8 +128,10 @@ def speed_step_run(out: Path, step_at: float = 0.45, t_end: float = 1.2, ramp_s:
 def fead_rest(ei_factor: float, t_end: float = 0.06) -> dict:
     """``examples/fead_serpentine.toml`` at rest (crankshaft held at 0, loads off, the arm's dry
     friction off) from its rest state, the belt's bending stiffness times ``ei_factor``: where the
-    arm and the spans settle against :func:`beltdrive.layout_steady.rest_state` (which has no
-    bending stiffness)."""
+    arm and the spans settle against :func:`beltdrive.layout_steady.rest_state` (with the belt's
+    bending stiffness, and without it: ``rest_arm_angle_straight_deg``).  (The stored entry of
+    2026-12-21 17:26 UTC was taken when rest_state had no bending stiffness: its
+    ``rest_arm_angle_deg`` is the straight model's.)"""
     from beltdrive.engine import SaveAt, build, integrate
     from beltdrive.results import Recorder
 
@@ -143,6 +145,7 @@ def fead_rest(ei_factor: float, t_end: float = 0.06) -> dict:
             p["drive"] = {"kind": "free"}
     drive = parse_drive(d)
     rs = rest_state(drive)
+    rs0 = rest_state(drive, bending=False)
     s = build(drive)
     rec = Recorder(s, record_nodes=False)
     t0 = time.perf_counter()
@@ -153,6 +156,7 @@ def fead_rest(ei_factor: float, t_end: float = 0.06) -> dict:
     sp = np.stack(rec.data["span_tension_N"])[late]
     return {"ei_factor": ei_factor, "status": res.message, "wall_time_s": time.perf_counter() - t0,
             "rest_arm_angle_deg": math.degrees(rs.arm_angle_rad), "rest_tension_N": rs.tension_N,
+            "rest_arm_angle_straight_deg": math.degrees(rs0.arm_angle_rad), "rest_tension_straight_N": rs0.tension_N,
             "arm_angle_deg": math.degrees(float(phi.mean())), "span_tension_N": [float(x) for x in sp.mean(axis=0)]}
 
 

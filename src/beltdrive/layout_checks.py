@@ -28,8 +28,8 @@ loads, tensioner arm angles) and the drive, :func:`steady_checks` evaluates:
   where the run's belt runs on the stick arc, ``R + g`` (penalty contact: ``g < 0``; a sticking
   point moves with the pulley at ``omega (R + g)``), on the driver and on the pulley:
   ``|omega_i| (R_i + g_i) = lam(T_w,i) Phi``.  On small pulleys that is not negligible against
-  the creep: on ``examples/fead_serpentine.toml`` (120 elements) ``g / R`` is -3.7e-4 on the
-  alternator, whose creep is 1.5e-3.  Both are reported (``speed_loss_creep_rigid_rad_s``: with
+  the creep: on ``examples/fead_serpentine.toml`` ``g / R`` is -3.7e-4 on the alternator at 120 elements
+  (-2.7e-4 at 160), whose creep is 1.5e-3.  Both are reported (``speed_loss_creep_rigid_rad_s``: with
   ``R``); the error is that of the run's own radius where the gaps are known;
 * **tensioner balance**: the spring torque at the mean arm angle, ``preload - k (phi - phi_n)``,
   against the moment about the pivot ``-((C - P) x F)_z`` of the mean hub load ``F`` (the
@@ -221,7 +221,7 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
         out["max_error"]["span_held_arm"] = mx(out["spans_held_arm"])
     # the spans against the frictionless analytic state (the held-arm comparison, for a tensioner
     # with dry friction, is reported only: the length closure it then rests on is the most
-    # sensitive to what the analytic model leaves out, e.g. the belt's bending stiffness)
+    # sensitive to the belt's length)
     out["passed"] = bool(all(out["max_error"][k] <= LIMITS[k] for k in ("torque", "speed_loss", "arm_balance", "span")))
     return out
 
