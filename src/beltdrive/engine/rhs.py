@@ -29,7 +29,12 @@ does.
 The stages, and the functions they call once per evaluation, are inlined into their callers
 (``inline="always"``): every call boundary passes the model's and the data's tuples of arrays
 and counts references to each array; the inlining took about 3 % off the cost of a step
-(measured against the previous implementation, which passed the arrays one by one).
+(measured against the previous implementation, which passed the arrays one by one).  The one
+exception is the contact stage (:func:`contact`), compiled as a function of its own: inlined, it
+made the one large function of the right-hand side slower to run (measured in one process, RK4
+steps of the paper's drive at 40 elements, bit-identical trajectories: 235 -> 222 us per step,
+least of 20 batches of 300; compiling ``solve_lcp`` as a function of its own as well, or the
+bodies' functions instead, made it slower: 240 and 278).
 """
 
 from __future__ import annotations
@@ -96,7 +101,7 @@ def _no_forces(model):
                          0.0)
 
 
-@njit(inline="always", **JIT)
+@njit(**JIT)  # not inlined: see the module notes
 def contact(model, data, E, Ed, bs, h_belt, h_b):
     """Stage 3: contact kinematics, sets, LCP and forces; adds the contact accelerations to
     ``h_belt`` and ``h_b`` (in place).  Returns ``(status, kinematics, forces)``; status
