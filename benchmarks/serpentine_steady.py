@@ -129,9 +129,7 @@ def fead_rest(ei_factor: float, t_end: float = 0.06) -> dict:
     """``examples/fead_serpentine.toml`` at rest (crankshaft held at 0, loads off, the arm's dry
     friction off) from its rest state, the belt's bending stiffness times ``ei_factor``: where the
     arm and the spans settle against :func:`beltdrive.layout_steady.rest_state` (with the belt's
-    bending stiffness, and without it: ``rest_arm_angle_straight_deg``).  (The stored entry of
-    2026-12-21 17:26 UTC was taken when rest_state had no bending stiffness: its
-    ``rest_arm_angle_deg`` is the straight model's.)"""
+    bending stiffness, and without it: ``rest_arm_angle_straight_deg``)."""
     from beltdrive.engine import SaveAt, build, integrate
     from beltdrive.results import Recorder
 
