@@ -499,29 +499,6 @@ def junctions(path: BeltPath, EI: float, S: np.ndarray) -> Junctions:
     return Junctions(t, free, arc, np.array([x[0] for x in t_in]), np.array([x[0] for x in t_out]))
 
 
-def _root_near(f: Callable[[float], float], x: float, dx: float, x_lo: float, xtol: float) -> float:
-    """Root of the increasing ``f`` near ``x``: a bracket ``x -+ dx`` widened until it holds (not
-    below ``x_lo``), then Brent's method."""
-    a, b = max(x - dx, x_lo), x + dx
-    fa, fb = f(a), f(b)
-    for _ in range(60):
-        if fa < 0.0 < fb or fa == 0.0 or fb == 0.0:
-            break
-        if fa >= 0.0:
-            a = max(a - 4.0 * (b - a), x_lo)
-            fa = f(a)
-        if fb <= 0.0:
-            b = b + 4.0 * (b - a)
-            fb = f(b)
-    else:  # pragma: no cover
-        raise ValueError("no bracket")
-    if fa == 0.0:
-        return a
-    if fb == 0.0:
-        return b
-    return brentq(f, a, b, xtol=xtol, rtol=1e-15, maxiter=300)
-
-
 def _cross(a, b) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
@@ -704,13 +681,7 @@ class _Layout:
             try:
                 if geo is None or res(x_lo, geo) >= 0:
                     raise ValueError("no bracket")
-                if x is None:
-                    x_new = brentq(res, x_lo, bracket(geo), args=(geo,), xtol=1e-13 * scale, rtol=1e-15,
-                                   maxiter=300)
-                else:  # the root moves little from one junction update to the next: a narrow bracket
-                    x_new = _root_near(lambda v: res(v, geo), x, max(1e-6 * scale, 4.0 * dx), x_lo,
-                                       xtol=1e-13 * scale)
-                dx = abs(x_new - x) if x is not None else 0.0
+                x_new = brentq(res, x_lo, bracket(geo), args=(geo,), xtol=1e-13 * scale, rtol=1e-15, maxiter=300)
                 geo = junctions(path, self.EI, x_new + off)
             except (ValueError, _Slack):  # no bracket with these junctions: the exact closure, slowly
                 if res(x_lo) >= 0:

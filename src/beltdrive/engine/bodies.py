@@ -53,7 +53,7 @@ from numba import njit
 from .constants import BODY_ARM, BODY_PULLEY, JIT, KIND_SPEED, KIND_SPEED_TORQUE, KIND_TORQUE
 from .profiles import profile_value
 
-__all__ = ["BodyState", "pulley_centres", "wheel_centres", "wheel_angles", "gravity_torque", "body_kinematics", "body_forces", "minv_times", "minv_times_1",
+__all__ = ["BodyState", "pulley_centres", "wheel_centres", "wheel_angles", "gravity_torque", "body_kinematics", "body_forces", "minv_times",
            "inverse_inertia", "free_accelerations", "add_generalised_forces", "wheel_torques", "joint_torques"]
 
 
@@ -284,27 +284,19 @@ def body_forces(model, qb, bs):
 
 
 @njit(inline="always", **JIT)
-def minv_times_1(bodies, bs, b, v0):
-    """``M_b^-1 v`` of a body with one coordinate (``ndof[b] == 1``): ``v0 / M`` where free, 0
-    where prescribed; :func:`minv_times` without arrays (the contact code's scalar path for such
-    bodies: no views of the blocks are made)."""
-    return v0 / bs.M[b, 0, 0] if bodies.free[b, 0] else 0.0
-
-
-@njit(inline="always", **JIT)
 def minv_times(bodies, bs, b, v, out):
     """``out = M_b^-1 v`` on body b's free coordinates (0 on its prescribed ones): Gaussian
     elimination on the free block (symmetric positive definite, no pivoting), so that one
-    coordinate gives ``v / M`` exactly (:func:`minv_times_1`).  ``v``, ``out``: length nd
-    (body-local coordinates)."""
+    coordinate gives ``v / M`` exactly.  ``v``, ``out``: length nd (body-local coordinates)."""
     n = bodies.ndof[b]
+    M = bs.M[b]
+    fr = bodies.free[b]
     for d in range(out.shape[0]):
         out[d] = 0.0
     if n == 1:
-        out[0] = minv_times_1(bodies, bs, b, v[0])
+        if fr[0]:
+            out[0] = v[0] / M[0, 0]
         return
-    M = bs.M[b]
-    fr = bodies.free[b]
     A = np.zeros((n, n))
     x = np.zeros(n)
     for d in range(n):

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..bodies import minv_times, minv_times_1
+from ..bodies import minv_times
 from ..constants import ABS_MASK, JIT
 
 __all__ = ["ContactSets", "ScaledLCP", "lcp_assemble", "full_scaled", "scaled_matvec"]
@@ -252,11 +252,11 @@ def lcp_assemble(kin, hE, h_b, contact, pulleys, bodies, bstate, data):
     fy = np.empty(nr)
     fa = np.zeros((nr, nd))  # G of the column (force direction)
     for r in range(nr):
-        normal = r < nN
-        if normal:
+        if r < nN:
             i = iN[r]
             dx[r] = m[i, 0]
             dy[r] = m[i, 1]
+            G_r = GN[i]
             cf = coefp[i]
             fx[r] = m[i, 0] + cf * t[i, 0]
             fy[r] = m[i, 1] + cf * t[i, 1]
@@ -266,6 +266,7 @@ def lcp_assemble(kin, hE, h_b, contact, pulleys, bodies, bstate, data):
             i = iH[r - nN]
             dx[r] = t[i, 0]
             dy[r] = t[i, 1]
+            G_r = GT[i]
             fx[r] = t[i, 0]
             fy[r] = t[i, 1]
             for d in range(nd):
@@ -273,12 +274,8 @@ def lcp_assemble(kin, hE, h_b, contact, pulleys, bodies, bstate, data):
         rp[r] = idx[i]
         bb = kb[i]
         if movable[bb]:
-            rk[r] = bb  # branch: free-body-delassus
-            # M^-1 G of the row; a body with one coordinate: the scalar (no array views per row)
-            if ndof[bb] == 1:
-                ga[r, 0] = minv_times_1(bodies, bstate, bb, GN[i, 0] if normal else GT[i, 0])
-            else:
-                minv_times(bodies, bstate, bb, GN[i] if normal else GT[i], ga[r])
+            rk[r] = bb
+            minv_times(bodies, bstate, bb, G_r, ga[r])  # branch: free-body-delassus
         else:
             rk[r] = -1
     # Only the mechanical block of the scaled matrix is stored (Am, nr x nr): the friction-cone
