@@ -592,7 +592,8 @@ def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
            "theta": drive.solver.theta, "steps": s["performance"]["steps"],
            "median_wall_s": statistics.median(walls), "walls_s": walls, "median_cpu_s": statistics.median(cpus),
            "cpus_s": cpus, "us_per_step": statistics.median(walls) / s["performance"]["steps"] * 1e6,
-           "load_s": warm_s, "status": s["status"], "contact": s["contact"], "steady": _steady(s)}
+           "load_s": warm_s, "status": s["status"], "contact": s["contact"], "steady": _steady(s),
+           "energy_balance": s.get("energy_balance")}
     if rk4_full is not None:
         ref = _steady(rk4_full["summary"])
         res["rk4_steady"] = ref
@@ -646,6 +647,11 @@ def markdown_moreau(mj: dict) -> str:
                  f"{fr['us_per_step']:.0f} us/step |")
         L.append(f"| LCP failures / Lemke calls / max penetration | {fr['contact']['lcp_failures']} / "
                  f"{fr['contact']['lemke_calls']} / {fr['contact']['max_penetration_m']:.3g} m |")
+        eb = (fr.get("energy_balance") or {}).get("run")
+        if eb:
+            L.append(f"| energy balance over the run: residual / work of the drives (method's dissipation) | "
+                     f"{100 * eb['relative_residual']:.2f} % ({eb['numerical_dissipation_J']:.3g} J of "
+                     f"{eb['drive_work_J']:.4g} J) |")
         if "speedup_vs_rk4" in fr:
             L.append(f"| speed-up vs RK4 (same invocation) | {fr['speedup_vs_rk4']:.1f}x |")
             for k, v in fr["rel_diff_vs_rk4"].items():

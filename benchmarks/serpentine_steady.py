@@ -54,9 +54,10 @@ EXAMPLES = {"three_pulley": ROOT / "examples" / "tensioner_three_pulley.toml",
             "fead": ROOT / "examples" / "fead_serpentine.toml"}
 
 
-def steady_run(name: str, out: Path, elements: int | None = None, step_s: float | None = None) -> dict:
+def steady_run(name: str, out: Path, elements: int | None = None, step_s: float | None = None,
+               window_s: float = CHECK_WINDOW_S) -> dict:
     """Run one example to its t_end (optionally on another mesh and step), check its window
-    against the analytic steady state."""
+    (``window_s`` [s] continuing the run) against the analytic steady state."""
     data = tomllib.loads(EXAMPLES[name].read_text())
     if elements is not None:
         data["belt"]["elements"] = elements
@@ -78,10 +79,11 @@ def steady_run(name: str, out: Path, elements: int | None = None, step_s: float 
         # and a window continuing the run, sampled with RK4's stage averages every
         # CHECK_INTERVAL_S, speeds from the angles (layout_checks.window_summary)
         t1 = time.perf_counter()
-        w = window_summary(res.system, res.integration.t, res.integration.y, CHECK_WINDOW_S, CHECK_INTERVAL_S)
+        w = window_summary(res.system, res.integration.t, res.integration.y, window_s, CHECK_INTERVAL_S)
         w.pop("recorder")
         w.pop("y_end")
         row["check_window_wall_time_s"] = time.perf_counter() - t1
+        row["check_window_s"] = window_s
         row["checks"] = steady_checks(drive, w, ls)
         row["check_window_summary"] = json.loads(json.dumps(w, default=float))
     return row
@@ -186,6 +188,8 @@ def main(argv=None) -> int:
     ap.add_argument("--elements", type=int, help="a steady run on this mesh instead of the example's "
                     "(its entry is named NAME_<elements>el)")
     ap.add_argument("--step", type=float, help="with --elements: the RK4 step [s]")
+    ap.add_argument("--window", type=float, default=CHECK_WINDOW_S,
+                    help=f"the check window continuing each steady run [s] (default {CHECK_WINDOW_S:g})")
     args = ap.parse_args(argv)
     out = Path(args.out)
     jpath = Path(args.json)
@@ -195,7 +199,7 @@ def main(argv=None) -> int:
             row = {"status": "ok", "runs": [fead_rest(1.0), fead_rest(0.01)]}
             row["wall_time_s"] = sum(r["wall_time_s"] for r in row["runs"])
         else:
-            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out, args.elements, args.step)
+            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out, args.elements, args.step, args.window)
         if args.elements is not None and name in ("three_pulley", "fead"):
             name = f"{name}_{args.elements}el"
         results[name] = row
@@ -206,7 +210,7 @@ def main(argv=None) -> int:
         if "checks" in row:
             print("-- from the run's summary.json (samples 1 ms apart):")
             print(format_checks(row["checks_summary"]))
-            print(f"-- from a {CHECK_WINDOW_S:g} s window continuing the run (RK4-stage averages every "
+            print(f"-- from a {args.window:g} s window continuing the run (RK4-stage averages every "
                   f"{CHECK_INTERVAL_S:g} s, speeds from the angles):")
             print(format_checks(row["checks"]))
         elif name in ("speed_step", "fead_rest"):

@@ -209,6 +209,11 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name] = stick_friction_scatter(ds, k, window)
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
+    from .energy import energy_balance
+
+    eb = {"run": energy_balance(ds), "window": energy_balance(ds, window)}
+    if eb["run"] is not None:  # a run whose samples carry the energy flows (Moreau-Jean)
+        rep["energy_balance"] = eb
     return rep
 
 
@@ -255,4 +260,10 @@ def format_report(rep: dict) -> str:
                          f"[{sc['f_T_p05_N_m']:.4g}, {sc['f_T_p95_N_m']:.4g}] N/m, {sc['samples']} samples)")
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
+    if "energy_balance" in rep:
+        from .energy import format_energy_balance
+
+        for label, b in rep["energy_balance"].items():
+            if b is not None:
+                lines.extend("  " + ln for ln in format_energy_balance(b, f"({label})").splitlines())
     return "\n".join(lines)

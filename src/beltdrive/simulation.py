@@ -283,6 +283,9 @@ class _Run:
         if sysm.has_contact:
             with self._window_dataset(summary) as ds:
                 add_stick_friction_scatter(summary, ds)
+        if getattr(sysm, "records_energy", False):
+            with self._window_dataset(summary, whole=True) as ds:
+                add_energy_balance(summary, ds)
         if self.out is not None:
             self.rec.sink.finish(int(res.status), res.message, res.success)
             if res.success:
@@ -291,8 +294,9 @@ class _Run:
         return outcome
 
     @contextlib.contextmanager
-    def _window_dataset(self, summary: dict):
-        """The samples of the summary's window as a Dataset (read back from results.nc)."""
+    def _window_dataset(self, summary: dict, whole: bool = False):
+        """The samples of the summary's window (``whole``: of the run) as a Dataset (read back from
+        results.nc)."""
         if self.rec.sink is None:
             yield self.rec.memory_dataset()
             return
@@ -303,7 +307,7 @@ class _Run:
             yield self.rec.memory_dataset()
             return
         with xr.open_dataset(self.rec.sink.path) as ds:  # lazy: only the variables used are read
-            yield ds.sel(time=slice(w0 - 1e-12, w1 + 1e-12))
+            yield ds if whole else ds.sel(time=slice(w0 - 1e-12, w1 + 1e-12))
 
 
 def _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat) -> RunOutcome:
@@ -338,6 +342,17 @@ def add_stick_friction_scatter(summary: dict, ds) -> None:
     window = tuple(summary["window_s"])
     for k, name in enumerate(summary["pulleys"]):
         summary["pulleys"][name]["stick_friction_scatter_ratio"] = _f(stick_friction_scatter(ds, k, window)["ratio"])
+
+
+def add_energy_balance(summary: dict, ds) -> None:
+    """``energy_balance`` of ``summary.json`` (a run whose samples carry the energy flows:
+    Moreau-Jean): :func:`beltdrive.energy.energy_balance` over the whole run (``run``) and over
+    the summary's window (``window``)."""
+    from .energy import energy_balance
+
+    if ds.sizes.get("time", 0) < 2:
+        return
+    summary["energy_balance"] = {"run": energy_balance(ds), "window": energy_balance(ds, tuple(summary["window_s"]))}
 
 
 def _f(x) -> float | None:

@@ -54,7 +54,8 @@ from .constants import BODY_ARM, BODY_PULLEY, JIT, KIND_SPEED, KIND_SPEED_TORQUE
 from .profiles import profile_value
 
 __all__ = ["BodyState", "pulley_centres", "wheel_centres", "wheel_angles", "gravity_torque", "body_kinematics", "body_forces", "minv_times",
-           "inverse_inertia", "free_accelerations", "add_generalised_forces", "wheel_torques", "joint_torques"]
+           "inverse_inertia", "free_accelerations", "add_generalised_forces", "wheel_torques", "joint_torques",
+           "body_kinetic_energy"]
 
 
 class BodyState(NamedTuple):
@@ -363,6 +364,19 @@ def add_generalised_forces(bodies, bs, h, Q):
         for d in range(n):
             if bodies.free[b, d]:
                 h[o + d] += x[d]
+
+
+def body_kinetic_energy(model, bs) -> float:
+    """Kinetic energy of all bodies [J], ``sum_b u_b^T M_b u_b / 2`` with the inertia blocks of the
+    :class:`BodyState` ``bs`` (prescribed coordinates included)."""
+    bodies = model.bodies
+    e = 0.0
+    for b in range(bodies.kind.shape[0]):
+        o = int(bodies.dof0[b])
+        n = int(bodies.ndof[b])
+        u = np.asarray(bs.u[o:o + n], dtype=float)
+        e += 0.5 * float(u @ np.asarray(bs.M[b, :n, :n]) @ u)
+    return e
 
 
 @njit(**JIT)

@@ -11,8 +11,10 @@ coordinates and velocity coordinates are integrated alongside, see below)::
 
 with f the belt's smooth nodal force (axial elasticity, Kelvin damping, bending, gravity: Eqs. 6,
 9; :func:`~beltdrive.engine.belt.belt_forces`) and K_t, C_t its analytic tangent stiffness and
-damping (:mod:`beltdrive.engine.tangent`); W is factorised in its envelope (banded plus the
-closure of the loop).  The bodies (:mod:`beltdrive.engine.bodies`, through its interface only:
+damping (:mod:`beltdrive.engine.tangent`): the step applies the linearised force
+``f(q_k, v_k) - K_t h theta v_th - C_t theta (v+ - v_k)``, the smooth force at
+``(q_k + h theta v_th, v_th)`` to first order (``v_th`` below); W is factorised in its envelope
+(banded plus the closure of the loop).  The bodies (:mod:`beltdrive.engine.bodies`, through its interface only:
 :func:`~beltdrive.engine.bodies.body_kinematics`, :func:`~beltdrive.engine.bodies.body_forces`,
 the inverse-inertia blocks): a free coordinate takes ``u_free = u_k + M_b^-1 h Q`` (Q the
 applied forces at t_k + theta h and the weight at the coordinates of t_k; a pulley: h torque /
@@ -49,6 +51,21 @@ samples record the impulses).  Choices (documented in the README):
 * mu0 != mu: a point's cone is mu0 where its previous LCP solution stuck (the warm-start memory
   ``data.memN/memH/memK``: lambda_N and lambda_H01 basic, kappa_2 not; also at its first
   contact), mu where it slid.
+
+Energy.  Each step adds its energy flows to ``MoreauParams.energy`` (:data:`ENERGY_TERMS`;
+samples record the sums, :mod:`beltdrive.energy` balances them).  Multiplying the step's
+momentum balance ``M (v+ - v_k) = h f_theta + H P`` (and the bodies' ``M_b (u+ - u_k) = h Q +
+G^T P + R``, R the joint impulse of prescribed coordinates) by the theta-weighted velocities
+``v_th = (1 - theta) v_k + theta v+``, for which ``q_{k+1} - q_k = h v_th``, gives exactly::
+
+    W_drive + W_body + W_belt + W_N + W_T = dKE_belt + dKE_bodies + D_num,
+    D_num = (theta - 1/2) (dv^T M dv + du^T M_b du) >= 0,
+
+the numerical dissipation of the theta-method; ``W_N``, ``W_T`` the impulses' work
+``P . U_th``, ``W_belt = v_th^T (M dv - H P)`` the work of the belt's smooth forces, which is
+``-dU - D_damp`` (strain energy, Kelvin damping ``h v_th^T C_t v_th``) to the order of the
+method.  Physically ``W_drive = dKE + dU + D_damp + D_friction + D_impact`` (+ the bodies'
+bearing and arm terms); what the step dissipates beyond that is ``D_num``.
 """
 
 from __future__ import annotations
@@ -68,7 +85,8 @@ from .lcp.assemble import ContactSets, ScaledLCP
 from .lcp.solve import solve_lcp
 from .tangent import assemble_dense, element_tangents, envelope_lu, envelope_solve, iteration_matrix
 
-__all__ = ["MoreauParams", "moreau_params", "point_columns", "moreau_step", "moreau_steps", "moreau_stepper"]
+__all__ = ["MoreauParams", "ENERGY_TERMS", "N_ENERGY", "moreau_params", "point_columns", "moreau_step", "moreau_steps",
+           "moreau_stepper"]
 
 
 class MoreauParams(NamedTuple):
@@ -82,7 +100,9 @@ class MoreauParams(NamedTuple):
     coordinates (a pulley: its torque impulse [N m s];
     :func:`~beltdrive.engine.bodies.wheel_torques` maps it to the wheels), ``last_h`` [s] the
     step; ``acc_PN``, ``acc_PT``, ``acc_Q`` the impulses summed since the output last read them,
-    over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time)."""
+    over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time);
+    ``energy`` (:data:`N_ENERGY`,) the energy flows since the start [J], summed step by step and
+    never reset (:data:`ENERGY_TERMS`, module notes *Energy*)."""
 
     theta: float
     gamma: float
@@ -102,6 +122,14 @@ class MoreauParams(NamedTuple):
     acc_PT: np.ndarray
     acc_Q: np.ndarray
     acc_time: np.ndarray
+    energy: np.ndarray
+
+
+#: the energy flows of :attr:`MoreauParams.energy`, in its order (names of the recorded variables)
+ENERGY_TERMS = ("drive_work_J", "body_force_work_J", "belt_force_work_J", "damping_dissipation_J",
+                "normal_contact_work_J", "friction_work_J", "numerical_dissipation_J")
+E_DRIVE, E_BODY, E_BELT, E_DAMP, E_NORMAL, E_FRICTION, E_NUMERICAL = range(7)
+N_ENERGY = len(ENERGY_TERMS)
 
 
 def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: float = 2e-3) -> MoreauParams:
@@ -120,7 +148,7 @@ def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: f
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
                         last_UT=np.zeros(P), last_mu=np.zeros(P), last_Q=np.zeros(model.layout.nb),
                         last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
-                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1))
+                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1), energy=np.zeros(N_ENERGY))
 
 
 @njit(**JIT)
@@ -170,6 +198,73 @@ def _subset(kin, keep):
 
 
 @njit(**JIT)
+def _energy_flows(model, par, h, v, v_new, u0, u_new, Ct, HP, Qb, Q_ext, Q_imp, bs0, free_c):
+    """Add the step's energy flows to ``par.energy`` (module notes *Energy*); the contact
+    impulses' work is added where the impulses are known.  With the theta-weighted velocities
+    ``v_th = (1 - theta) v_k + theta v+`` (``q_{k+1} - q_k = h v_th``) and ``dv = v+ - v_k``:
+    numerical dissipation ``(theta - 1/2) (dv^T M dv + du^T M_b du)``; the belt's internal and
+    gravity forces ``v_th^T (M dv - H P)`` (what the step applied); the Kelvin damping's
+    dissipation ``h v_th^T C_t v_th`` (the work of the step's damping force, C_t at q_k); on each
+    body coordinate the drives' work ``u_th (h Q_ext + R)`` with R the joint impulse of a prescribed coordinate
+    ``(M_b du - h Q - G^T P)``, and the other body forces' (bearing damping, arm, weight)
+    ``u_th h (Q - Q_ext)``."""
+    bodies = model.bodies
+    conn = model.belt.conn
+    nq = v.shape[0]
+    th = par.theta
+    M = par.M
+    first = par.first
+    dv = v_new - v
+    vth = (1.0 - th) * v + th * v_new
+    # M dv over the envelope (M symmetric, its pattern inside W's envelope)
+    Mdv = np.zeros(nq)
+    for i in range(nq):
+        Mdv[i] += M[i, i] * dv[i]
+        for j in range(first[i], i):
+            m = M[i, j]
+            if m != 0.0:
+                Mdv[i] += m * dv[j]
+                Mdv[j] += m * dv[i]
+    num = 0.0
+    wbelt = 0.0
+    for i in range(nq):
+        num += dv[i] * Mdv[i]
+        wbelt += vth[i] * (Mdv[i] - HP[i])
+    damp = 0.0
+    for j in range(conn.shape[0]):
+        a0 = 4 * conn[j, 0]
+        b0 = 4 * conn[j, 1]
+        for r in range(8):
+            gr = a0 + r if r < 4 else b0 + r - 4
+            s = 0.0
+            for c in range(8):
+                gc = a0 + c if c < 4 else b0 + c - 4
+                s += Ct[j, r, c] * vth[gc]
+            damp += vth[gr] * s
+    wdrive = 0.0
+    wbody = 0.0
+    for b in range(bodies.kind.shape[0]):
+        o = bodies.dof0[b]
+        n = bodies.ndof[b]
+        for d in range(n):
+            i = o + d
+            Mdu = 0.0
+            for e in range(n):
+                Mdu += bs0.M[b, d, e] * (u_new[o + e] - u0[o + e])
+            du = u_new[i] - u0[i]
+            uth = (1.0 - th) * u0[i] + th * u_new[i]
+            num += du * Mdu
+            R = 0.0 if free_c[i] else Mdu - h * Qb[i] - Q_imp[i]
+            wdrive += uth * (h * Q_ext[i] + R)
+            wbody += uth * h * (Qb[i] - Q_ext[i])
+    par.energy[E_DRIVE] += wdrive
+    par.energy[E_BODY] += wbody
+    par.energy[E_BELT] += wbelt
+    par.energy[E_DAMP] += h * damp
+    par.energy[E_NUMERICAL] += (th - 0.5) * num
+
+
+@njit(**JIT)
 def moreau_step(model, data, par, t, y, h):
     """One Moreau-Jean step of size h from (t, y): ``(status, y_new)`` (y_new = y unless OK)."""
     belt = model.belt
@@ -192,7 +287,8 @@ def moreau_step(model, data, par, t, y, h):
     bs0 = body_kinematics(model, t, qb, ub_s)
     u0 = bs0.u
     u_next = body_kinematics(model, t + h, qb, ub_s).u
-    Qb = body_forces(model, qb, body_kinematics(model, t + th * h, qb, ub_s))
+    bsm = body_kinematics(model, t + th * h, qb, ub_s)
+    Qb = body_forces(model, qb, bsm)
     free_c = np.zeros(nb, dtype=np.bool_)  # the free body coordinates
     for bb in range(bodies.kind.shape[0]):
         for e in range(ndof[bb]):
@@ -235,6 +331,7 @@ def moreau_step(model, data, par, t, y, h):
     v_new = v_free
     u_new = u_free.copy()
     Q_imp = np.zeros(nb)
+    HP = np.zeros(nq)  # the contact impulse on the belt's coordinates, H P
     par.last_pulley[:] = -1
     par.last_PN[:] = 0.0
     par.last_PT[:] = 0.0
@@ -369,11 +466,24 @@ def moreau_step(model, data, par, t, y, h):
                 forces = contact_apply(sol, sets_, kin, con, belt, bodies, nq, nb, data)
                 cnt[C_MAX_LCP_RESIDUAL] = max(cnt[C_MAX_LCP_RESIDUAL], forces.resid)
                 dv = forces.gen.reshape((nq, 1)).copy()
+                for i in range(nq):
+                    HP[i] = forces.gen[i]
                 envelope_solve(W, first, dv)
                 v_new = v_free + dv[:, 0]
                 for i in range(nb):
                     Q_imp[i] = forces.Q[i]
                 add_generalised_forces(bodies, bss, u_new, Q_imp)  # u+ = u_free + M_b^-1 G^T P
+                # the work of the impulses, P . U_theta (U at the theta-weighted velocities)
+                vth = (1.0 - th) * v + th * v_new
+                uth = (1.0 - th) * u0 + th * u_new
+                wN = 0.0
+                wT = 0.0
+                for i in range(nc):
+                    b_ = kin.body[i]
+                    wN += forces.lamN[i] * (_dot_cols(hiN, hvN, i, vth) + _body_dot(kin.GN, i, b_, dof0, ndof, uth))
+                    wT += forces.lamT[i] * (_dot_cols(hiT, hvT, i, vth) + _body_dot(kin.GT, i, b_, dof0, ndof, uth))
+                par.energy[E_NORMAL] += wN
+                par.energy[E_FRICTION] += wT
                 for i in range(nc):
                     p = kin.idx[i]
                     par.last_pulley[p] = kin.pulley[i]
@@ -388,6 +498,7 @@ def moreau_step(model, data, par, t, y, h):
         par.last_Q[i] = Q_imp[i]
         par.acc_Q[i] += Q_imp[i]
     par.acc_time[0] += h
+    _energy_flows(model, par, h, v, v_new, u0, u_new, Ct, HP, Qb, bsm.Q_ext, Q_imp, bs0, free_c)
     y_new = np.empty(y.shape[0])
     for i in range(nq):
         y_new[i] = q[i] + h * ((1.0 - th) * v[i] + th * v_new[i])

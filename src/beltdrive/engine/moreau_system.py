@@ -6,14 +6,15 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import body_kinematics, joint_torques, wheel_torques
+from .bodies import body_kinematics, body_kinetic_energy, joint_torques, wheel_torques
 from .constants import SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from .contact import contact_kinematics
-from .moreau import MoreauParams, moreau_params, moreau_stepper
+from .moreau import ENERGY_TERMS, MoreauParams, moreau_params, moreau_stepper
 from .system import System
 
 __all__ = ["MoreauSystem", "with_moreau"]
@@ -26,9 +27,12 @@ class MoreauSystem(System):
     to the wheels) since the previous sample (impulses summed over the
     steps / their time: a sample of one step would alias the step-scale oscillation of the
     theta-method), and the sets and relative velocities of the last step; it then restarts the
-    sums."""
+    sums.  It also records the energy flows since the start (:data:`~.moreau.ENERGY_TERMS`) and
+    the kinetic energy of the bodies (:data:`~.output.ENERGY_VARIABLES`)."""
 
     par: MoreauParams | None = None
+    #: samples carry the energy flows (:data:`~.output.ENERGY_VARIABLES`)
+    records_energy: ClassVar[bool] = True
 
     @property
     def stepper(self):
@@ -57,6 +61,8 @@ class MoreauSystem(System):
         Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
         rec["belt_torque_Nm"] = wheel_torques(model, Q_belt)
         rec["drive_torque_Nm"] = joint_torques(model, qb, bs, Q_belt)
+        rec.update({name: float(par.energy[k]) for k, name in enumerate(ENERGY_TERMS)})
+        rec["body_kinetic_energy_J"] = body_kinetic_energy(model, bs)
         if not self.has_contact:
             return rec
         conn = model.belt.conn
@@ -94,7 +100,7 @@ class MoreauSystem(System):
 
 
 _LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_Q", "last_h", "acc_PN", "acc_PT",
-                "acc_Q", "acc_time")
+                "acc_Q", "acc_time", "energy")
 
 
 def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:

@@ -24,7 +24,7 @@ from .constants import KIND_SPEED, STATUS_OK
 from .rhs import evaluate
 from .system import System
 
-__all__ = ["RECORD_VARIABLES", "record_layout", "sample", "span_tensions", "contact_summary", "point_lengths",
+__all__ = ["RECORD_VARIABLES", "ENERGY_VARIABLES", "record_layout", "sample", "span_tensions", "contact_summary", "point_lengths",
            "wrap_angles"]
 
 #: recorded variables: name -> (dims, units, long name)
@@ -60,6 +60,24 @@ CONTACT_VARIABLES = {
 }
 
 
+#: recorded variables of a system whose samples carry the energy flows (Moreau-Jean,
+#: :mod:`beltdrive.engine.moreau`, module notes *Energy*; sums since the start of the run)
+ENERGY_VARIABLES = {
+    "drive_work_J": (("time",), "J", "work of the drives since the start (applied and speed-torque loads, joints of "
+                                     "speed-driven pulleys)"),
+    "body_force_work_J": (("time",), "J", "work of the bodies' other forces since the start (bearing damping, "
+                                          "tensioner arm spring, damper and friction, weight)"),
+    "belt_force_work_J": (("time",), "J", "work of the belt's smooth forces since the start (minus strain energy change "
+                                          "and damping dissipation)"),
+    "damping_dissipation_J": (("time",), "J", "energy dissipated by the belt's Kelvin damping since the start"),
+    "normal_contact_work_J": (("time",), "J", "work of the normal contact impulses since the start (negative: "
+                                              "dissipated by impacts)"),
+    "friction_work_J": (("time",), "J", "work of the friction impulses since the start (negative: dissipated)"),
+    "numerical_dissipation_J": (("time",), "J", "energy removed by the theta-method since the start, "
+                                                "(theta - 1/2) |v+ - v|_M^2 summed over the steps"),
+    "body_kinetic_energy_J": (("time",), "J", "kinetic energy of the pulleys and tensioner arms"),
+}
+
 #: recorded variables of a drive with tensioner arms
 ARM_VARIABLES = {
     "arm_angle_rad": (("time", "tensioner"), "rad", "tensioner arm angle (polar angle of the pulley centre about the pivot)"),
@@ -82,6 +100,8 @@ def record_layout(system: System) -> dict:
     if system.has_contact:
         out["coords"].update({"cp": ("cp", np.arange(system.points.n)), "span": ("span", np.arange(len(system.route)))})
         out["vars"].update(CONTACT_VARIABLES)
+    if getattr(system, "records_energy", False):
+        out["vars"].update(ENERGY_VARIABLES)
     names = _tensioners(system)
     if names:
         out["coords"]["tensioner"] = ("tensioner", np.array(names, dtype=object))
