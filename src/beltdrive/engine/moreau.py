@@ -66,9 +66,11 @@ from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_
 from .contact import Kinematics, contact_apply, contact_kinematics
 from .lcp.assemble import ContactSets, ScaledLCP
 from .lcp.solve import solve_lcp
-from .tangent import assemble_dense, element_tangents, envelope_lu, envelope_solve, iteration_matrix
+from .tangent import (assemble_dense, element_tangents, envelope_lu, envelope_solve, envelope_solve_sorted,
+                      iteration_matrix_into)
 
-__all__ = ["MoreauParams", "moreau_params", "point_columns", "moreau_step", "moreau_steps", "moreau_stepper"]
+__all__ = ["MoreauParams", "moreau_params", "point_columns", "belt_delassus", "add_body_delassus", "moreau_step",
+           "moreau_steps", "moreau_stepper"]
 
 
 class MoreauParams(NamedTuple):
@@ -82,7 +84,9 @@ class MoreauParams(NamedTuple):
     coordinates (a pulley: its torque impulse [N m s];
     :func:`~beltdrive.engine.bodies.wheel_torques` maps it to the wheels), ``last_h`` [s] the
     step; ``acc_PN``, ``acc_PT``, ``acc_Q`` the impulses summed since the output last read them,
-    over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time)."""
+    over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time).
+    ``W`` (n_dof, n_dof) is the step's buffer of the iteration matrix and its factor (zero outside
+    the envelope, :func:`~beltdrive.engine.tangent.iteration_matrix_into`)."""
 
     theta: float
     gamma: float
@@ -102,6 +106,7 @@ class MoreauParams(NamedTuple):
     acc_PT: np.ndarray
     acc_Q: np.ndarray
     acc_time: np.ndarray
+    W: np.ndarray
 
 
 def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: float = 2e-3) -> MoreauParams:
@@ -120,7 +125,7 @@ def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: f
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
                         last_UT=np.zeros(P), last_mu=np.zeros(P), last_Q=np.zeros(model.layout.nb),
                         last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
-                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1))
+                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1), W=np.zeros((nq, nq)))
 
 
 @njit(**JIT)
@@ -141,6 +146,78 @@ def point_columns(contact, conn, idx, d):
             hv[i, 2 * a] = s * d[i, 0]
             hv[i, 2 * a + 1] = s * d[i, 1]
     return hi, hv
+
+
+@njit(**JIT)
+def belt_delassus(LU, first, hi, hv):
+    """The belt's part ``D = H^T W^-1 H`` (n, n) of the Delassus matrix, for the columns of H
+    given by their nodal dofs ``hi`` and weights ``hv`` (n, 8) (:func:`point_columns`) and the
+    factor ``LU`` of W in its envelope ``first`` (:func:`~beltdrive.engine.tangent.envelope_lu`).
+
+    The columns of H are solved in the order of their first nonzero row, so that the forward
+    substitution skips the rows above it
+    (:func:`~beltdrive.engine.tangent.envelope_solve_sorted`); row r of D is
+    ``sum_a hv[r, a] (W^-1 H)[hi[r, a], :]``, summed over a in turn (the same sums as entry by
+    entry)."""
+    nq = LU.shape[0]
+    n = hi.shape[0]
+    start = np.empty(n, dtype=np.int64)
+    for c in range(n):
+        s = hi[c, 0]
+        for a in range(1, 8):
+            s = min(s, hi[c, a])
+        start[c] = s
+    order = np.argsort(start, kind="mergesort")
+    WH = np.zeros((nq, n))  # column j: column order[j] of H, then of W^-1 H
+    st = np.empty(n, dtype=np.int64)
+    for j in range(n):
+        c = order[j]
+        st[j] = start[c]
+        for a in range(8):
+            WH[hi[c, a], j] += hv[c, a]
+    envelope_solve_sorted(LU, first, WH, st)
+    D = np.empty((n, n))
+    row = np.empty(n)
+    for r in range(n):
+        row[:] = 0.0
+        for a in range(8):
+            w = hv[r, a]
+            k = hi[r, a]
+            for j in range(n):
+                row[j] += w * WH[k, j]
+        for j in range(n):
+            D[r, order[j]] = row[j]
+    return D
+
+
+@njit(**JIT)
+def add_body_delassus(D, bodies, bstate, rb, G):
+    """Add the bodies' part ``G_r M_b^-1 G_c^T`` to D (n, n) for the rows r, c on the same body b
+    (``rb`` (n,) the rows' bodies, ``G`` (n, nd) their body-Jacobian rows in body-local
+    coordinates; zero on prescribed coordinates, :func:`~beltdrive.engine.bodies.minv_times`)."""
+    n = rb.shape[0]
+    nd = G.shape[1]
+    ndof = bodies.ndof
+    MG = np.empty((n, nd))
+    for r in range(n):
+        minv_times(bodies, bstate, rb[r], G[r], MG[r])
+    order = np.argsort(rb, kind="mergesort")  # the rows grouped by body
+    g0 = 0
+    while g0 < n:
+        bb = rb[order[g0]]
+        g1 = g0
+        while g1 < n and rb[order[g1]] == bb:
+            g1 += 1
+        for i in range(g0, g1):
+            r = order[i]
+            for j in range(g0, g1):
+                c = order[j]
+                s = 0.0
+                for e in range(ndof[bb]):
+                    s += MG[r, e] * G[c, e]
+                D[r, c] += s
+        g0 = g1
+    return D
 
 
 @njit(inline="always", **JIT)
@@ -202,7 +279,7 @@ def moreau_step(model, data, par, t, y, h):
     Ed = gather_elements(v, conn)
     f = belt_forces(belt, E, Ed, nq)
     Kt, Ct = element_tangents(belt, E, Ed)
-    W = iteration_matrix(par.M, conn, Kt, Ct, h * th, h * h * th * th)
+    W = iteration_matrix_into(par.W, par.first, par.M, conn, Kt, Ct, h * th, h * h * th * th)
     if not envelope_lu(W, par.first):
         return STATUS_DIVERGED, y
     first = par.first
@@ -210,7 +287,6 @@ def moreau_step(model, data, par, t, y, h):
     r = np.empty((nq, 1))
     for i in range(nq):
         r[i, 0] = h * f[i]
-    Ev = gather_elements(v, conn)
     c2 = h * h * th
     for j in range(conn.shape[0]):
         a0 = 4 * conn[j, 0]
@@ -218,7 +294,7 @@ def moreau_step(model, data, par, t, y, h):
         for rr in range(8):
             s = 0.0
             for cc in range(8):
-                s += Kt[j, rr, cc] * Ev[j, cc]
+                s += Kt[j, rr, cc] * Ed[j, cc]
             gr = a0 + rr if rr < 4 else b0 + rr - 4
             r[gr, 0] -= c2 * s
     envelope_solve(W, first, r)
@@ -293,31 +369,8 @@ def moreau_step(model, data, par, t, y, h):
                         G[nc + i, e] = kin.GT[i, e]
                     rb[i] = kin.body[i]
                     rb[nc + i] = kin.body[i]
-                WH = np.zeros((nq, n2))
-                for c in range(n2):
-                    for a in range(8):
-                        WH[hi[c, a], c] += hv[c, a]
-                envelope_solve(W, first, WH)
-                D = np.empty((n2, n2))
-                for rr in range(n2):
-                    for c in range(n2):
-                        s = 0.0
-                        for a in range(8):
-                            s += hv[rr, a] * WH[hi[rr, a], c]
-                        D[rr, c] = s
-                # the bodies' part G_r M_b^-1 G_c^T for rows on the same body (zero on
-                # prescribed coordinates)
-                MG = np.empty((n2, nd))
-                for rr in range(n2):
-                    minv_times(bodies, bss, rb[rr], G[rr], MG[rr])
-                for rr in range(n2):
-                    bb = rb[rr]
-                    for c in range(n2):
-                        if rb[c] == bb:
-                            s = 0.0
-                            for e in range(ndof[bb]):
-                                s += MG[rr, e] * G[c, e]
-                            D[rr, c] += s
+                D = belt_delassus(W, first, hi, hv)
+                add_body_delassus(D, bodies, bss, rb, G)
                 Uf = np.empty(n2)
                 for rr in range(n2):
                     Uf[rr] = _dot_cols(hi, hv, rr, v_free) + _body_dot(G, rr, rb[rr], dof0, ndof, u_free)
@@ -328,23 +381,22 @@ def moreau_step(model, data, par, t, y, h):
                     mu[i] = pul.mu0[kin.pulley[i]] if stuck else pul.mu[kin.pulley[i]]
                 # mechanical block, x = [P_N, P_H01, kappa_2] with P_T = P_H01 - mu P_N
                 size = 3 * nc
-                A = np.empty((n2, n2))
-                for rr in range(n2):
-                    for c in range(nc):
-                        A[rr, c] = D[rr, c] - D[rr, nc + c] * mu[c]
-                        A[rr, nc + c] = D[rr, nc + c]
+                # A = D T (T: P_T = P_H01 - mu P_N), scaled symmetrically to unit diagonal
                 b = np.zeros(size)
                 for i in range(nc):
                     b[i] = Uf[i] + par.gamma * (kin.gN[i] + la) / (h * th)
                     b[nc + i] = Uf[nc + i]
                 dsc = np.ones(size)
                 for rr in range(n2):
-                    dsc[rr] = 1.0 / math.sqrt(max(A[rr, rr], 1e-300))
+                    arr = D[rr, rr] - D[rr, nc + rr] * mu[rr] if rr < nc else D[rr, rr]
+                    dsc[rr] = 1.0 / math.sqrt(max(arr, 1e-300))
                 Am = np.empty((n2, n2))
                 mx = 0.0
                 for rr in range(n2):
+                    for c in range(nc):
+                        Am[rr, c] = (D[rr, c] - D[rr, nc + c] * mu[c]) * dsc[rr] * dsc[c]
+                        Am[rr, nc + c] = D[rr, nc + c] * dsc[rr] * dsc[nc + c]
                     for c in range(n2):
-                        Am[rr, c] = A[rr, c] * dsc[rr] * dsc[c]
                         mx = max(mx, abs(Am[rr, c]))
                 for i in range(nc):
                     mx = max(mx, abs(dsc[nc + i]))

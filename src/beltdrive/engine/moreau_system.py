@@ -93,8 +93,9 @@ class MoreauSystem(System):
         return rec
 
 
+# the arrays of MoreauParams a step writes (W: the iteration matrix's buffer), copied with the system
 _LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_Q", "last_h", "acc_PN", "acc_PT",
-                "acc_Q", "acc_time")
+                "acc_Q", "acc_time", "W")
 
 
 def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:

@@ -25,7 +25,8 @@ from numba import njit
 from .belt import gauss_slopes
 from .constants import JIT
 
-__all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "envelope_lu", "envelope_solve"]
+__all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "iteration_matrix_into", "envelope_lu",
+           "envelope_solve", "envelope_solve_sorted"]
 
 
 @njit(**JIT)
@@ -96,7 +97,24 @@ def iteration_matrix(M, conn, Kt, Ct, a, b):
     """The iteration matrix ``W = M + a C_t + b K_t`` (n_dof, n_dof) of the nodal mass matrix M and
     the element tangents Kt, Ct (n, 8, 8) (:func:`element_tangents`) on the connectivity ``conn``;
     a theta-method takes ``a = h theta``, ``b = h^2 theta^2``."""
-    W = M.copy()
+    n = M.shape[0]
+    W = np.empty((n, n))
+    return iteration_matrix_into(W, np.zeros(n, dtype=np.int64), M, conn, Kt, Ct, a, b)
+
+
+@njit(**JIT)
+def iteration_matrix_into(W, first, M, conn, Kt, Ct, a, b):
+    """:func:`iteration_matrix` written into W (n_dof, n_dof) inside the envelope ``first`` only
+    (row i from column first[i], column i from row first[i]; the envelope must hold the pattern
+    of M and of the connectivity): the entries outside keep their value, so a buffer that is
+    zero there (and that :func:`envelope_lu` factorises in place: it writes inside the envelope
+    only) is the whole matrix without a copy of M.  Returns W."""
+    n = M.shape[0]
+    for i in range(n):
+        for k in range(first[i], i):
+            W[i, k] = M[i, k]
+            W[k, i] = M[k, i]
+        W[i, i] = M[i, i]
     for j in range(conn.shape[0]):
         a0 = 4 * conn[j, 0]
         b0 = 4 * conn[j, 1]
@@ -142,13 +160,31 @@ def envelope_lu(A, first):
 @njit(**JIT)
 def envelope_solve(LU, first, B):
     """Solve ``A X = B`` in place with the factor of :func:`envelope_lu` (B (n, m))."""
+    return envelope_solve_sorted(LU, first, B, np.zeros(B.shape[1], dtype=np.int64))
+
+
+@njit(**JIT)
+def envelope_solve_sorted(LU, first, B, start):
+    """Solve ``A X = B`` in place with the factor of :func:`envelope_lu` (B (n, m)), knowing that
+    column c of B is zero above row ``start[c]`` (``start`` nondecreasing).
+
+    Forward substitution ``L Y = B`` leaves column c zero above start[c] and gets nothing from
+    those rows, so row i updates only the columns with start[c] <= i: the products skipped are
+    exact zeros, the result is that of the full substitution bit for bit.  The back
+    substitution ``U X = Y`` is the full one.
+    """
     n = LU.shape[0]
     m = B.shape[1]
+    p = 0  # columns 0 .. p - 1 are nonzero from row i on
     for i in range(n):
+        while p < m and start[p] <= i:
+            p += 1
+        if p == 0:
+            continue
         for k in range(first[i], i):
             l = LU[i, k]
             if l != 0.0:
-                for c in range(m):
+                for c in range(p):
                     B[i, c] -= l * B[k, c]
     for i in range(n - 1, -1, -1):
         d = 1.0 / LU[i, i]

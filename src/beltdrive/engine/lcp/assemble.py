@@ -20,7 +20,7 @@ from numba import njit
 from ..bodies import minv_times
 from ..constants import ABS_MASK, JIT
 
-__all__ = ["ContactSets", "ScaledLCP", "lcp_assemble", "full_scaled", "scaled_matvec"]
+__all__ = ["ContactSets", "ScaledLCP", "lcp_assemble", "full_scaled", "scaled_submatrix", "scaled_matvec"]
 
 _JIT = JIT
 _ABS_MASK = ABS_MASK
@@ -86,20 +86,41 @@ def _maxabs_block(M):
 def full_scaled(Am, dsc, ks):
     """The whole scaled LCP matrix As from its mechanical block (for Lemke and dense solves):
     kappa_1 rows carry +1 in their kappa_2 column, lambda_H02 rows 2 mu0 in the lambda_N column
-    (points of I_N) and -1 in the lambda_H01 column, all scaled symmetrically by dsc."""
+    (points of I_N) and -1 in the lambda_H01 column, all scaled symmetrically by dsc
+    (:func:`scaled_submatrix` of all indices)."""
+    nN, nH, _hpos, _mu0H = ks
+    return scaled_submatrix(Am, dsc, ks, np.arange(nN + 2 * nH))
+
+
+@njit(**_JIT)
+def scaled_submatrix(Am, dsc, ks, F):
+    """The rows and columns ``F`` (distinct indices) of the scaled LCP matrix As of
+    :func:`full_scaled` (a basis block ``As_FF``), from its mechanical block ``Am`` and the
+    constant friction-cone entries, without forming As."""
     nN, nH, hpos, mu0H = ks
     nr = nN + nH
     size = nr + nH
-    As = np.zeros((size, size))
-    for r in range(nr):
-        for q in range(nr):
-            As[r, q] = Am[r, q]
+    nf = F.shape[0]
+    pos = np.full(size, -1, dtype=np.int64)  # the place of each index in F
+    for r in range(nf):
+        pos[F[r]] = r
+    A = np.zeros((nf, nf))
+    for r in range(nf):
+        fr = F[r]
+        if fr < nr:
+            for q in range(nf):
+                fq = F[q]
+                if fq < nr:
+                    A[r, q] = Am[fr, fq]
     for r in range(nH):
-        As[nN + r, nr + r] = dsc[nN + r] * 1.0 * dsc[nr + r]
-        if hpos[r] >= 0:
-            As[nr + r, hpos[r]] = dsc[nr + r] * (2.0 * mu0H[r]) * dsc[hpos[r]]
-        As[nr + r, nN + r] = dsc[nr + r] * -1.0 * dsc[nN + r]
-    return As
+        pk = pos[nr + r]  # kappa_2's column and lambda_H02's row
+        pt = pos[nN + r]  # lambda_H01's
+        if pk >= 0 and pt >= 0:
+            A[pt, pk] = dsc[nN + r] * 1.0 * dsc[nr + r]
+            A[pk, pt] = dsc[nr + r] * -1.0 * dsc[nN + r]
+        if pk >= 0 and hpos[r] >= 0 and pos[hpos[r]] >= 0:
+            A[pk, pos[hpos[r]]] = dsc[nr + r] * (2.0 * mu0H[r]) * dsc[hpos[r]]
+    return A
 
 
 @njit(**_JIT)

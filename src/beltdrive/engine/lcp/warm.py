@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 from ..constants import JIT
-from .assemble import full_scaled, scaled_matvec
+from .assemble import scaled_matvec, scaled_submatrix
 from .structured import structured_basis_solve
 
 __all__ = ["repair_basis", "lcp_warm", "max_abs"]
@@ -64,16 +64,12 @@ def _basis_solution(Am, bs, basis, dsc, ks, geo, structured):
             x = xu / dsc
             done = True
     if not done:
-        As = full_scaled(Am, dsc, ks)
         x = np.zeros(n)
         if nf:
-            Aff = np.empty((nf, nf))
+            Aff = scaled_submatrix(Am, dsc, ks, F)
             rhs = np.empty(nf)
             for r in range(nf):
                 rhs[r] = -bs[F[r]]
-                fr = F[r]
-                for q in range(nf):
-                    Aff[r, q] = As[fr, F[q]]
             try:
                 xf = np.linalg.solve(Aff, rhs)
             except Exception:  # singular: stop pivoting (Lemke is the last resort)
