@@ -102,7 +102,7 @@ def staged(model, data, par, t, y, h, stop, stats):
                 s += Kt[j, rr, cc] * Ed[j, cc]
             gr = a0 + rr if rr < 4 else b0 + rr - 4
             r[gr, 0] -= c2 * s
-    envelope_solve(W, first, r)
+    envelope_solve(Lo, Up, first, r)
     v_free = v + r[:, 0]
     if stop == 6:
         return v_free[0], y
@@ -183,7 +183,7 @@ def staged(model, data, par, t, y, h, stop, stats):
         st[j] = start[c]
         for a in range(8):
             WH[hi[c, a], j] += hv[c, a]
-    envelope_solve_sorted(W, first, WH, st)
+    envelope_solve_sorted(Lo, Up, first, WH, st)
     if stop == 9:
         return WH[0, 0], y
     D = np.empty((n2, n2))
@@ -273,7 +273,7 @@ def staged(model, data, par, t, y, h, stop, stats):
     if stop == 14:
         return forces.resid, y
     dv = forces.gen.reshape((nq, 1)).copy()
-    envelope_solve(W, first, dv)
+    envelope_solve(Lo, Up, first, dv)
     v_new = v_free + dv[:, 0]
     for i in range(nb):
         Q_imp[i] = forces.Q[i]

@@ -85,8 +85,9 @@ class MoreauParams(NamedTuple):
     :func:`~beltdrive.engine.bodies.wheel_torques` maps it to the wheels), ``last_h`` [s] the
     step; ``acc_PN``, ``acc_PT``, ``acc_Q`` the impulses summed since the output last read them,
     over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time).
-    ``W`` (n_dof, n_dof) is the step's buffer of the iteration matrix and its factor (zero outside
-    the envelope, :func:`~beltdrive.engine.tangent.iteration_matrix_into`)."""
+    ``W`` (2, n_dof, n_dof) is the step's buffer of the iteration matrix and its factor, its lower
+    and its transposed upper triangle (zero outside the envelope,
+    :func:`~beltdrive.engine.tangent.iteration_matrix_into`)."""
 
     theta: float
     gamma: float
@@ -125,7 +126,7 @@ def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: f
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
                         last_UT=np.zeros(P), last_mu=np.zeros(P), last_Q=np.zeros(model.layout.nb),
                         last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
-                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1), W=np.zeros((nq, nq)))
+                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1), W=np.zeros((2, nq, nq)))
 
 
 @njit(**JIT)
@@ -149,17 +150,17 @@ def point_columns(contact, conn, idx, d):
 
 
 @njit(**JIT)
-def belt_delassus(LU, first, hi, hv):
+def belt_delassus(Lo, Up, first, hi, hv):
     """The belt's part ``D = H^T W^-1 H`` (n, n) of the Delassus matrix, for the columns of H
     given by their nodal dofs ``hi`` and weights ``hv`` (n, 8) (:func:`point_columns`) and the
-    factor ``LU`` of W in its envelope ``first`` (:func:`~beltdrive.engine.tangent.envelope_lu`).
+    factor ``(Lo, Up)`` of W in its envelope ``first`` (:func:`~beltdrive.engine.tangent.envelope_lu`).
 
     The columns of H are solved in the order of their first nonzero row, so that the forward
     substitution skips the rows above it
     (:func:`~beltdrive.engine.tangent.envelope_solve_sorted`); row r of D is
     ``sum_a hv[r, a] (W^-1 H)[hi[r, a], :]``, summed over a in turn (the same sums as entry by
     entry)."""
-    nq = LU.shape[0]
+    nq = Lo.shape[0]
     n = hi.shape[0]
     start = np.empty(n, dtype=np.int64)
     for c in range(n):
@@ -175,7 +176,7 @@ def belt_delassus(LU, first, hi, hv):
         st[j] = start[c]
         for a in range(8):
             WH[hi[c, a], j] += hv[c, a]
-    envelope_solve_sorted(LU, first, WH, st)
+    envelope_solve_sorted(Lo, Up, first, WH, st)
     D = np.empty((n, n))
     row = np.empty(n)
     for r in range(n):
@@ -279,8 +280,10 @@ def moreau_step(model, data, par, t, y, h):
     Ed = gather_elements(v, conn)
     f = belt_forces(belt, E, Ed, nq)
     Kt, Ct = element_tangents(belt, E, Ed)
-    W = iteration_matrix_into(par.W, par.first, par.M, conn, Kt, Ct, h * th, h * h * th * th)
-    if not envelope_lu(W, par.first):
+    Lo = par.W[0]
+    Up = par.W[1]
+    iteration_matrix_into(Lo, Up, par.first, par.M, conn, Kt, Ct, h * th, h * h * th * th)
+    if not envelope_lu(Lo, Up, par.first):
         return STATUS_DIVERGED, y
     first = par.first
     # right-hand side h f - h^2 theta K_t v, K_t v element by element
@@ -297,7 +300,7 @@ def moreau_step(model, data, par, t, y, h):
                 s += Kt[j, rr, cc] * Ed[j, cc]
             gr = a0 + rr if rr < 4 else b0 + rr - 4
             r[gr, 0] -= c2 * s
-    envelope_solve(W, first, r)
+    envelope_solve(Lo, Up, first, r)
     v_free = v + r[:, 0]
     # u_free = u_k + M_b^-1 (h Q) on the free coordinates, the profile's value at t_{k+1} elsewhere
     hQ = np.empty(nb)
@@ -369,7 +372,7 @@ def moreau_step(model, data, par, t, y, h):
                         G[nc + i, e] = kin.GT[i, e]
                     rb[i] = kin.body[i]
                     rb[nc + i] = kin.body[i]
-                D = belt_delassus(W, first, hi, hv)
+                D = belt_delassus(Lo, Up, first, hi, hv)
                 add_body_delassus(D, bodies, bss, rb, G)
                 Uf = np.empty(n2)
                 for rr in range(n2):
@@ -421,7 +424,7 @@ def moreau_step(model, data, par, t, y, h):
                 forces = contact_apply(sol, sets_, kin, con, belt, bodies, nq, nb, data)
                 cnt[C_MAX_LCP_RESIDUAL] = max(cnt[C_MAX_LCP_RESIDUAL], forces.resid)
                 dv = forces.gen.reshape((nq, 1)).copy()
-                envelope_solve(W, first, dv)
+                envelope_solve(Lo, Up, first, dv)
                 v_new = v_free + dv[:, 0]
                 for i in range(nb):
                     Q_imp[i] = forces.Q[i]

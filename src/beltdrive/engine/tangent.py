@@ -96,25 +96,34 @@ def assemble_dense(conn, Ke, n_dof):
 def iteration_matrix(M, conn, Kt, Ct, a, b):
     """The iteration matrix ``W = M + a C_t + b K_t`` (n_dof, n_dof) of the nodal mass matrix M and
     the element tangents Kt, Ct (n, 8, 8) (:func:`element_tangents`) on the connectivity ``conn``;
-    a theta-method takes ``a = h theta``, ``b = h^2 theta^2``."""
+    a theta-method takes ``a = h theta``, ``b = h^2 theta^2`` (dense, from the two triangles of
+    :func:`iteration_matrix_into`)."""
     n = M.shape[0]
-    W = np.empty((n, n))
-    return iteration_matrix_into(W, np.zeros(n, dtype=np.int64), M, conn, Kt, Ct, a, b)
+    Lo = np.zeros((n, n))
+    Up = np.zeros((n, n))
+    iteration_matrix_into(Lo, Up, np.zeros(n, dtype=np.int64), M, conn, Kt, Ct, a, b)
+    W = Lo.copy()
+    for i in range(n):
+        for k in range(i):
+            W[k, i] = Up[i, k]
+    return W
 
 
 @njit(**JIT)
-def iteration_matrix_into(W, first, M, conn, Kt, Ct, a, b):
-    """:func:`iteration_matrix` written into W (n_dof, n_dof) inside the envelope ``first`` only
-    (row i from column first[i], column i from row first[i]; the envelope must hold the pattern
-    of M and of the connectivity): the entries outside keep their value, so a buffer that is
-    zero there (and that :func:`envelope_lu` factorises in place: it writes inside the envelope
-    only) is the whole matrix without a copy of M.  Returns W."""
+def iteration_matrix_into(Lo, Up, first, M, conn, Kt, Ct, a, b):
+    """:func:`iteration_matrix` W written as its lower triangle with the diagonal, ``Lo[i, k] =
+    W[i, k]`` (k <= i), and its strict upper triangle transposed, ``Up[i, k] = W[k, i]`` (k < i),
+    both (n_dof, n_dof) and inside the envelope ``first`` only (row i from column first[i]; the
+    envelope must hold the pattern of M and of the connectivity): the entries outside keep their
+    value, so buffers that are zero there (:func:`envelope_lu` writes inside the envelope only)
+    hold the whole matrix without a copy of M.  Both triangles are then read row by row
+    (contiguously) by the factorisation and the substitutions."""
     n = M.shape[0]
     for i in range(n):
         for k in range(first[i], i):
-            W[i, k] = M[i, k]
-            W[k, i] = M[k, i]
-        W[i, i] = M[i, i]
+            Lo[i, k] = M[i, k]
+            Up[i, k] = M[k, i]
+        Lo[i, i] = M[i, i]
     for j in range(conn.shape[0]):
         a0 = 4 * conn[j, 0]
         b0 = 4 * conn[j, 1]
@@ -122,58 +131,62 @@ def iteration_matrix_into(W, first, M, conn, Kt, Ct, a, b):
             gr = a0 + r if r < 4 else b0 + r - 4
             for c in range(8):
                 gc = a0 + c if c < 4 else b0 + c - 4
-                W[gr, gc] += a * Ct[j, r, c] + b * Kt[j, r, c]
-    return W
+                if gc <= gr:
+                    Lo[gr, gc] += a * Ct[j, r, c] + b * Kt[j, r, c]
+                else:
+                    Up[gc, gr] += a * Ct[j, r, c] + b * Kt[j, r, c]
 
 
 @njit(**JIT)
-def envelope_lu(A, first):
-    """LU factorisation without pivoting, in place, of a matrix A whose nonzero pattern is
-    symmetric and lies in the envelope ``first`` (row i's lower part from column first[i], column
-    i's upper part from row first[i]; :func:`beltdrive.engine.belt.skyline_envelope` of the
-    pattern): the fill stays inside the envelope, so a band of width b costs O(n b^2) plus the
-    full last rows and columns of a closed loop.  On return the strict lower part holds L (unit
-    diagonal), the rest U.  No pivoting: meant for matrices whose symmetric part is positive
+def envelope_lu(Lo, Up, first):
+    """LU factorisation without pivoting, in place, of a matrix A given as
+    :func:`iteration_matrix_into`'s triangles ``Lo`` (lower with the diagonal) and ``Up`` (the
+    strict upper transposed), whose nonzero pattern is symmetric and lies in the envelope
+    ``first`` (row i's lower part from column first[i], column i's upper part from row first[i];
+    :func:`beltdrive.engine.belt.skyline_envelope` of the pattern): the fill stays inside the
+    envelope, so a band of width b costs O(n b^2) plus the full last rows and columns of a closed
+    loop.  On return ``Lo`` holds L (strict lower part, unit diagonal) and the diagonal of U,
+    ``Up[i, k] = U[k, i]``.  No pivoting: meant for matrices whose symmetric part is positive
     definite (W = M + h theta C_t + h^2 theta^2 K_t with the mass dominating), for which
     elimination without pivoting is stable.  Returns False on a zero or non-finite pivot."""
-    n = A.shape[0]
+    n = Lo.shape[0]
     for i in range(n):
         fi = first[i]
         for j in range(fi, i):
             k0 = max(fi, first[j])
-            s = A[i, j]
-            u = A[j, i]
+            s = Lo[i, j]
+            u = Up[i, j]
             for k in range(k0, j):
-                s -= A[i, k] * A[k, j]
-                u -= A[j, k] * A[k, i]
-            A[i, j] = s / A[j, j]
-            A[j, i] = u
-        s = A[i, i]
+                s -= Lo[i, k] * Up[j, k]
+                u -= Lo[j, k] * Up[i, k]
+            Lo[i, j] = s / Lo[j, j]
+            Up[i, j] = u
+        s = Lo[i, i]
         for k in range(fi, i):
-            s -= A[i, k] * A[k, i]
+            s -= Lo[i, k] * Up[i, k]
         if not (abs(s) > 0.0) or not math.isfinite(s):
             return False
-        A[i, i] = s
+        Lo[i, i] = s
     return True
 
 
 @njit(**JIT)
-def envelope_solve(LU, first, B):
-    """Solve ``A X = B`` in place with the factor of :func:`envelope_lu` (B (n, m))."""
-    return envelope_solve_sorted(LU, first, B, np.zeros(B.shape[1], dtype=np.int64))
+def envelope_solve(Lo, Up, first, B):
+    """Solve ``A X = B`` in place with the factor ``(Lo, Up)`` of :func:`envelope_lu` (B (n, m))."""
+    return envelope_solve_sorted(Lo, Up, first, B, np.zeros(B.shape[1], dtype=np.int64))
 
 
 @njit(**JIT)
-def envelope_solve_sorted(LU, first, B, start):
-    """Solve ``A X = B`` in place with the factor of :func:`envelope_lu` (B (n, m)), knowing that
-    column c of B is zero above row ``start[c]`` (``start`` nondecreasing).
+def envelope_solve_sorted(Lo, Up, first, B, start):
+    """Solve ``A X = B`` in place with the factor ``(Lo, Up)`` of :func:`envelope_lu` (B (n, m)),
+    knowing that column c of B is zero above row ``start[c]`` (``start`` nondecreasing).
 
     Forward substitution ``L Y = B`` leaves column c zero above start[c] and gets nothing from
     those rows, so row i updates only the columns with start[c] <= i: the products skipped are
     exact zeros, the result is that of the full substitution bit for bit.  The back
-    substitution ``U X = Y`` is the full one.
+    substitution ``U X = Y`` is the full one (column i of U is row i of ``Up``).
     """
-    n = LU.shape[0]
+    n = Lo.shape[0]
     m = B.shape[1]
     p = 0  # columns 0 .. p - 1 are nonzero from row i on
     for i in range(n):
@@ -182,16 +195,16 @@ def envelope_solve_sorted(LU, first, B, start):
         if p == 0:
             continue
         for k in range(first[i], i):
-            l = LU[i, k]
+            l = Lo[i, k]
             if l != 0.0:
                 for c in range(p):
                     B[i, c] -= l * B[k, c]
     for i in range(n - 1, -1, -1):
-        d = 1.0 / LU[i, i]
+        d = 1.0 / Lo[i, i]
         for c in range(m):
             B[i, c] *= d
         for k in range(first[i], i):
-            u = LU[k, i]
+            u = Up[i, k]
             if u != 0.0:
                 for c in range(m):
                     B[k, c] -= u * B[i, c]
