@@ -81,13 +81,15 @@ def staged(model, data, par, t, y, h, stop, stats):
     Kt, Ct = element_tangents(belt, E, Ed)
     if stop == 3:
         return Kt[0, 0, 0], y
-    W = iteration_matrix_into(par.W, par.first, par.M, conn, Kt, Ct, h * th, h * h * th * th)
+    Lo = par.W[0]
+    Up = par.W[1]
+    iteration_matrix_into(Lo, Up, par.first, par.M, conn, Kt, Ct, h * th, h * h * th * th)
     if stop == 4:
-        return W[0, 0], y
-    if not envelope_lu(W, par.first):
+        return Lo[0, 0], y
+    if not envelope_lu(Lo, Up, par.first):
         return -1.0, y
     if stop == 5:
-        return W[0, 0], y
+        return Lo[0, 0], y
     first = par.first
     r = np.empty((nq, 1))
     for i in range(nq):
