@@ -121,3 +121,20 @@ def test_theta_one_half_closes_the_balance_and_theta_above_loses_the_methods_dis
     assert b["residual_J"] == pytest.approx(b["numerical_dissipation_J"] - b["quadrature_error_J"],
                                             abs=1e-9 * b["drive_work_J"])
     assert b["relative_residual"] > 3 * half["relative_residual"]
+
+
+def test_a_resumed_run_is_balanced_from_its_resume_on():
+    """The sums restart from zero at a resume (they are not checkpointed): the balance uses only
+    the samples after it."""
+    t = np.array([0.0, 0.1, 0.2, 0.3, 0.4])
+    flows = {"time": t, "drive_work_J": np.array([0.0, 1.0, 2.0, 0.5, 1.5]),
+             "kinetic_energy_J": np.array([0.0, 1.0, 2.0, 2.5, 3.5])}
+    for k in ("body_force_work_J", "belt_force_work_J", "damping_dissipation_J", "normal_contact_work_J",
+              "friction_work_J", "numerical_dissipation_J", "body_kinetic_energy_J", "strain_energy_J"):
+        flows[k] = np.zeros_like(t)
+    whole = energy_balance(flows)
+    assert whole["drive_work_J"] == pytest.approx(1.5) and whole["residual_J"] == pytest.approx(-2.0)
+    after = energy_balance(flows, resumed_at=0.2)  # from the first sample after the resume
+    assert after["t0_s"] == pytest.approx(0.3) and after["drive_work_J"] == pytest.approx(1.0)
+    assert after["residual_J"] == pytest.approx(0.0)
+    assert energy_balance(flows, (0.0, 0.4), resumed_at=0.35) is None  # one sample left

@@ -42,16 +42,21 @@ _NEEDED = ("drive_work_J", "body_force_work_J", "belt_force_work_J", "damping_di
            "kinetic_energy_J", "strain_energy_J")
 
 
-def energy_balance(ds, window: tuple[float, float] | None = None) -> dict | None:
+def energy_balance(ds, window: tuple[float, float] | None = None, resumed_at: float | None = None) -> dict | None:
     """The energy balance of the samples of ``ds`` (a results Dataset, or a mapping of 1-D arrays
     with ``time``) from the first sample at or after ``window[0]`` to the last at or before
-    ``window[1]`` (default: the whole run).  None where the samples carry no energy flows (an
-    RK4 run) or the interval has fewer than two samples."""
+    ``window[1]`` (default: the whole run).  ``resumed_at`` [s]: the run was resumed from a
+    checkpoint at that time, where the sums restarted from zero (they are not checkpointed), so
+    only the samples after it are used.  None where the samples carry no energy flows (an RK4
+    run) or the interval has fewer than two samples."""
     if any(k not in ds for k in _NEEDED):
         return None
     t = np.asarray(ds["time"], dtype=float)
     lo, hi = (-math.inf, math.inf) if window is None else window
-    sel = np.flatnonzero((t >= lo - 1e-12) & (t <= hi + 1e-12))
+    keep = (t >= lo - 1e-12) & (t <= hi + 1e-12)
+    if resumed_at is not None:
+        keep &= t > resumed_at + 1e-12
+    sel = np.flatnonzero(keep)
     if sel.size < 2:
         return None
     i0, i1 = int(sel[0]), int(sel[-1])

@@ -211,7 +211,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     rep["stick_friction_scatter"] = scatter
     from .energy import energy_balance
 
-    eb = {"run": energy_balance(ds), "window": energy_balance(ds, window)}
+    r = max(summary.get("resumed_from_t_s") or [], default=None)  # the energy sums restart at each resume
+    eb = {"run": energy_balance(ds, resumed_at=r), "window": energy_balance(ds, window, resumed_at=r)}
     if eb["run"] is not None:  # a run whose samples carry the energy flows (Moreau-Jean)
         rep["energy_balance"] = eb
     return rep

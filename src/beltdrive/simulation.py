@@ -346,13 +346,15 @@ def add_stick_friction_scatter(summary: dict, ds) -> None:
 
 def add_energy_balance(summary: dict, ds) -> None:
     """``energy_balance`` of ``summary.json`` (a run whose samples carry the energy flows:
-    Moreau-Jean): :func:`beltdrive.energy.energy_balance` over the whole run (``run``) and over
-    the summary's window (``window``)."""
+    Moreau-Jean): :func:`beltdrive.energy.energy_balance` over the whole run (``run``; a resumed
+    run: from its resume on) and over the summary's window (``window``)."""
     from .energy import energy_balance
 
     if ds.sizes.get("time", 0) < 2:
         return
-    summary["energy_balance"] = {"run": energy_balance(ds), "window": energy_balance(ds, tuple(summary["window_s"]))}
+    r = max(summary.get("resumed_from_t_s") or [], default=None)  # the sums restart at each resume
+    summary["energy_balance"] = {"run": energy_balance(ds, resumed_at=r),
+                                 "window": energy_balance(ds, tuple(summary["window_s"]), resumed_at=r)}
 
 
 def _f(x) -> float | None:
