@@ -55,7 +55,7 @@ EXAMPLES = {"three_pulley": ROOT / "examples" / "tensioner_three_pulley.toml",
 
 
 def steady_run(name: str, out: Path, elements: int | None = None, step_s: float | None = None,
-               window_s: float = CHECK_WINDOW_S) -> dict:
+               window_s: float = CHECK_WINDOW_S, penalty_N_m: float | None = None) -> dict:
     """Run one example to its t_end (optionally on another mesh and step), check its window
     (``window_s`` [s] continuing the run) against the analytic steady state."""
     data = tomllib.loads(EXAMPLES[name].read_text())
@@ -63,13 +63,15 @@ def steady_run(name: str, out: Path, elements: int | None = None, step_s: float 
         data["belt"]["elements"] = elements
     if step_s is not None:
         data["solver"]["step_s"] = step_s
+    if penalty_N_m is not None:
+        data.setdefault("contact", {})["penalty_stiffness_N_m"] = penalty_N_m
     drive = parse_drive(data, name=data.get("name", name))
     t0 = time.perf_counter()
     res = simulate(drive, out_dir=out / name, progress=False)
     wall = time.perf_counter() - t0
     s = res.summary
     row = {"example": str(EXAMPLES[name].relative_to(ROOT)), "elements": drive.belt.elements,
-           "step_s": drive.solver.step_s, "t_end_s": s["t_end_s"], "window_s": s["window_s"],
+           "step_s": drive.solver.step_s, "penalty_stiffness_N_m": drive.contact.penalty_stiffness_N_m, "t_end_s": s["t_end_s"], "window_s": s["window_s"],
            "status": s["status"], "wall_time_s": wall, "integration_wall_time_s": s["performance"]["wall_time_s"],
            "steps": s["performance"]["steps"], "out": str(out / name)}
     if s["status"] == "ok":
@@ -188,6 +190,8 @@ def main(argv=None) -> int:
     ap.add_argument("--elements", type=int, help="a steady run on this mesh instead of the example's "
                     "(its entry is named NAME_<elements>el)")
     ap.add_argument("--step", type=float, help="with --elements: the RK4 step [s]")
+    ap.add_argument("--penalty", type=float, help="a steady run with this contact.penalty_stiffness_N_m "
+                    "(its entry is named NAME_kp<value>)")
     ap.add_argument("--window", type=float, default=CHECK_WINDOW_S,
                     help=f"the check window continuing each steady run [s] (default {CHECK_WINDOW_S:g})")
     args = ap.parse_args(argv)
@@ -199,9 +203,11 @@ def main(argv=None) -> int:
             row = {"status": "ok", "runs": [fead_rest(1.0), fead_rest(0.01)]}
             row["wall_time_s"] = sum(r["wall_time_s"] for r in row["runs"])
         else:
-            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out, args.elements, args.step, args.window)
+            row = speed_step_run(out) if name == "speed_step" else steady_run(name, out, args.elements, args.step, args.window, args.penalty)
         if args.elements is not None and name in ("three_pulley", "fead"):
             name = f"{name}_{args.elements}el"
+        if args.penalty is not None and name.split("_")[0] in ("three", "fead"):
+            name = f"{name}_kp{args.penalty:g}"
         results[name] = row
         results.setdefault("machine", {})[name] = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                                                    "load_average": os.getloadavg()[0], "cpus": os.cpu_count()}
