@@ -35,6 +35,20 @@ made the one large function of the right-hand side slower to run (measured in on
 steps of the paper's drive at 40 elements, bit-identical trajectories: 235 -> 222 us per step,
 least of 20 batches of 300; compiling ``solve_lcp`` as a function of its own as well, or the
 bodies' functions instead, made it slower: 240 and 278).
+
+**Reference counts.** Inlined or not, every array in a tuple that a function binds, passes or
+receives has its reference count raised and lowered by an atomic operation wherever Numba's
+pruning pass cannot pair them up; with the bodies' interface (the model's 49 arrays, the
+:class:`~beltdrive.engine.bodies.BodyState`, the contact kinematics, sets and LCP) this took a
+fifth of a right-hand side, and it was the whole of issue 9's slow-down against 887c7e5.
+:func:`evaluate` and :func:`contact` therefore work on borrowed views
+(:func:`~beltdrive.engine.borrow.borrowed`: the same memory without a reference count) of the
+model, the data and the intermediates they make, each owner kept alive until its views are done
+(:func:`~beltdrive.engine.borrow.keep_alive`, or returned).  Nothing else changes: the
+trajectory is bit-identical.  Measured with ``benchmarks/compare_commits.py`` (RK4 at 40
+elements, processor time per step, medians of 3 rounds): 887c7e5 361 us, before 433 us (+20 %),
+with the borrowed views 362 us (+0.3 %); the share of ``NRT_incref``/``NRT_decref`` in a step
+from ``benchmarks/refcount_share.py``.
 """
 
 from __future__ import annotations
@@ -45,6 +59,7 @@ import numpy as np
 from numba import njit
 
 from .belt import belt_forces, gather_elements, mass_solve
+from .borrow import borrowed, keep_alive
 from .bodies import BodyState, add_generalised_forces, body_forces, body_kinematics, free_accelerations
 from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
                         STATUS_LCP_FAILED, STATUS_OK)
@@ -107,25 +122,31 @@ def contact(model, data, E, Ed, bs, h_belt, h_b):
     ``h_belt`` and ``h_b`` (in place).  Returns ``(status, kinematics, forces)``; status
     STATUS_LCP_FAILED when not even Lemke's algorithm solved the LCP (the accelerations are then
     those without contact and the warm-start memory is unchanged)."""
+    model = borrowed(model)  # the caller owns the model and the data
+    data = borrowed(data)
     con = model.contact
     bodies = model.bodies
     if not con.enabled:
         return STATUS_OK, no_kinematics(con.elem.shape[0], bodies.free.shape[1]), _no_forces(model)
     pul = model.pulleys
     belt = model.belt
-    kin = contact_kinematics(con, pul, bodies, bs, E, Ed)
-    if kin.idx.shape[0] == 0:
-        return STATUS_OK, kin, _no_forces(model)
+    kin_own = contact_kinematics(con, pul, bodies, bs, E, Ed)
+    if kin_own.idx.shape[0] == 0:
+        return STATUS_OK, kin_own, _no_forces(model)
+    kin = borrowed(kin_own)
     cnt = data.counters
     cnt[C_MAX_PENETRATION] = max(cnt[C_MAX_PENETRATION], -kin.gN.min())
     hE = gather_elements(h_belt, belt.conn)
-    sets_, prob = lcp_assemble(kin, hE, h_b, con, pul, bodies, bs, data)
-    sol = solve_lcp(prob, sets_, kin, con, bodies, bs, data)
+    sets_own, prob_own = lcp_assemble(kin, hE, h_b, con, pul, bodies, bs, data)
+    sets_ = borrowed(sets_own)
+    prob = borrowed(prob_own)
+    sol_own = solve_lcp(prob, sets_, kin, con, bodies, bs, data)
+    sol = borrowed(sol_own)
     if sol.size >= 0:
         cnt[C_LCP_SOLVES] += 1
         cnt[C_MAX_LCP_SIZE] = max(cnt[C_MAX_LCP_SIZE], sol.size)
     if not sol.ok:
-        return STATUS_LCP_FAILED, kin, _no_forces(model)
+        return STATUS_LCP_FAILED, kin_own, _no_forces(model)
     forces = contact_apply(sol, sets_, kin, con, belt, bodies, model.layout.nq, model.layout.nb, data)
     if sol.size >= 0:
         cnt[C_MAX_LCP_RESIDUAL] = max(cnt[C_MAX_LCP_RESIDUAL], forces.resid)
@@ -133,7 +154,10 @@ def contact(model, data, E, Ed, bs, h_belt, h_b):
     for i in range(h_belt.shape[0]):
         h_belt[i] += dq[i]
     add_generalised_forces(bodies, bs, h_b, forces.Q)
-    return STATUS_OK, kin, forces
+    keep_alive(sets_own)  # the owners of the borrowed views, released only here
+    keep_alive(prob_own)
+    keep_alive(sol_own)
+    return STATUS_OK, kin_own, forces
 
 
 @njit(inline="always", **JIT)
@@ -157,12 +181,15 @@ def accelerations(model, y, bs, h_belt, h_b):
 def evaluate(model, data, t, y):
     """All stages at (t, y): the :class:`Evaluation`.  Updates the warm-start memory, the caches
     and the counters of ``data``."""
+    model = borrowed(model)  # the caller owns the model and the data
+    data = borrowed(data)
     data.counters[C_RHS] += 1
-    E, Ed, qb, bs = kinematics(model, t, y)
+    E, Ed, qb, bs_own = kinematics(model, t, y)
+    bs = borrowed(bs_own)  # owned by bs_own, returned below
     h_belt, h_b = smooth_forces(model, E, Ed, qb, bs)
     status, kin, forces = contact(model, data, E, Ed, bs, h_belt, h_b)
     dy = accelerations(model, y, bs, h_belt, h_b)
-    return Evaluation(status, dy, qb, bs, forces.Q, kin, forces)
+    return Evaluation(status, dy, qb, bs_own, forces.Q, kin, forces)
 
 
 @njit(**JIT)  # not inlined: RK4 calls it four times, and four inlined copies take minutes to compile
