@@ -680,8 +680,11 @@ def markdown(res: dict) -> str:
         L.append(f"| LCP failures / Lemke calls in the full run | {fr['contact']['lcp_failures']} / "
                  f"{fr['contact']['lemke_calls']} |")
     c = res["compile"]
-    L.append(f"| first-run compilation (empty cache) | {c['compile_s']:.1f} s |")
-    L.append(f"| load from the cache (every later process) | {c['cache_load_s']:.2f} s |")
+    if "compile_s" in c:  # absent with --skip-compile and no earlier results in --out
+        L.append(f"| first-run compilation (empty cache) | {c['compile_s']:.1f} s |")
+        L.append(f"| load from the cache (every later process) | {c['cache_load_s']:.2f} s |")
+    else:
+        L.append("| compilation | not measured (--skip-compile) |")
     ps = res["per_step"]
     L.append(f"| cost per step / per right-hand side (steady state, wall) | {ps['us_per_step']:.0f} us / "
              f"{ps['us_per_rhs']:.1f} us |")
