@@ -12,6 +12,7 @@ failures) to hold against the RK4 reference.  Writes ``benchmarks/moreau_energy.
 prints a table.
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/moreau_energy.py [--out /tmp/mj_energy]
+        [--cases THETA:STEP,... --json OTHER.json]
 """
 
 from __future__ import annotations
@@ -59,8 +60,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="/tmp/mj_energy")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "moreau_energy.json"))
+    ap.add_argument("--cases", help="theta:step pairs instead of CASES, e.g. 0.505:2.5e-5,0.51:2.5e-5")
     args = ap.parse_args(argv)
-    rows = [run_case(th, h, Path(args.out)) for th, h in CASES]
+    cases = ([tuple(float(v) for v in c.split(":")) for c in args.cases.split(",")] if args.cases else CASES)
+    rows = [run_case(th, h, Path(args.out)) for th, h in cases]
     doc = {"example": str(EXAMPLE.relative_to(ROOT)), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
            "load_average": os.getloadavg()[0], "cpus": os.cpu_count(), "runs": rows}
     Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
