@@ -4,7 +4,9 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from beltdrive.engine.borrow import borrowed, keep_alive
 
@@ -35,15 +37,27 @@ def _same(p):
     return borrowed(p)
 
 
+@intrinsic
+def _counted(typingctx, arr):
+    """Whether the array carries a reference count (a non-null meminfo pointer)."""
+
+    def codegen(context, builder, signature, args):
+        a = context.make_array(arr)(context, builder, value=args[0])
+        return builder.icmp_unsigned("!=", a.meminfo, cgutils.get_null_value(a.meminfo.type))
+
+    return types.boolean(arr), codegen
+
+
 @njit
-def _owner_kept(n):
+def _counts(n):
     own = np.arange(float(n))
     view = borrowed(own)
     s = 0.0
     for i in range(view.shape[0]):
         s += view[i]
+    counted = (_counted(own), _counted(view))
     keep_alive(own)
-    return s
+    return counted, s
 
 
 def test_views_write_through_to_the_owner_and_keep_scalars():
@@ -62,8 +76,10 @@ def test_the_type_is_unchanged():
     np.testing.assert_array_equal(q.nested[1], p.nested[1])
 
 
-def test_owner_alive_until_keep_alive():
-    assert _owner_kept(1000) == 999 * 1000 / 2
+def test_a_view_skips_the_count_and_reads_its_owner():
+    (owner_counted, view_counted), total = _counts(1000)
+    assert owner_counted and not view_counted
+    assert total == 999 * 1000 / 2
 
 
 def test_uncompiled_identity():

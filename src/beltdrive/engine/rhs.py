@@ -122,7 +122,7 @@ def contact(model, data, E, Ed, bs, h_belt, h_b):
     ``h_belt`` and ``h_b`` (in place).  Returns ``(status, kinematics, forces)``; status
     STATUS_LCP_FAILED when not even Lemke's algorithm solved the LCP (the accelerations are then
     those without contact and the warm-start memory is unchanged)."""
-    model = borrowed(model)  # the caller owns the model and the data
+    model = borrowed(model)  # the caller owns them; already borrowed when called from evaluate
     data = borrowed(data)
     con = model.contact
     bodies = model.bodies
