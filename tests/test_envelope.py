@@ -2,7 +2,7 @@
 matrix in its two triangles (:func:`beltdrive.engine.tangent.iteration_matrix_into`), its
 envelope LU and the substitutions that skip the leading zeros of sorted right-hand sides
 (:func:`~beltdrive.engine.tangent.envelope_solve_sorted`), the belt's Delassus matrix
-``H^T W^-1 H`` (:func:`beltdrive.engine.moreau.belt_delassus`) and the basis blocks of the scaled
+``H^T W^-1 H`` (:func:`beltdrive.engine.lcp.saddle.belt_delassus`) and the basis blocks of the scaled
 LCP (:func:`beltdrive.engine.lcp.assemble.scaled_submatrix`).
 
 Tolerances: the factorisation has no pivoting and W is dominated by the mass (condition number
@@ -19,7 +19,8 @@ import pytest
 from beltdrive.engine import build
 from beltdrive.engine.belt import gather_elements, skyline_envelope
 from beltdrive.engine.lcp.assemble import full_scaled, scaled_submatrix
-from beltdrive.engine.moreau import belt_delassus, moreau_params
+from beltdrive.engine.lcp.saddle import belt_delassus
+from beltdrive.engine.moreau import moreau_params
 from beltdrive.engine.tangent import (assemble_dense, element_tangents, envelope_lu, envelope_solve,
                                       envelope_solve_sorted, iteration_matrix, iteration_matrix_into)
 from beltdrive.model import load_drive

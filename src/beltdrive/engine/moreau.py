@@ -70,31 +70,30 @@ bearing and arm terms); what the step dissipates beyond that is ``D_num``.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .belt import belt_forces, gather_elements, skyline_envelope
-from .bodies import add_generalised_forces, body_forces, body_kinematics, minv_times
+from .bodies import add_generalised_forces, body_forces, body_kinematics, inverse_inertia
 from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
                         STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
 from .contact import Kinematics, contact_apply, contact_kinematics
 from .lcp.assemble import ContactSets, ScaledLCP
-from .lcp.solve import solve_lcp
-from .tangent import (assemble_dense, element_tangents, envelope_lu, envelope_solve, envelope_solve_sorted,
-                      iteration_matrix_into)
+from .lcp.saddle import SaddleGeometry, approximate_scaling
+from .lcp.solve import solve_lcp_geo
+from .tangent import assemble_dense, element_tangents, envelope_lu, envelope_solve, iteration_matrix_into
 
-__all__ = ["MoreauParams", "ENERGY_TERMS", "N_ENERGY", "moreau_params", "point_columns", "belt_delassus",
-           "add_body_delassus", "moreau_step", "moreau_steps", "moreau_stepper"]
+__all__ = ["MoreauParams", "ENERGY_TERMS", "N_ENERGY", "moreau_params", "point_columns", "impulse_lcp", "moreau_step",
+           "moreau_steps", "moreau_stepper"]
 
 
 class MoreauParams(NamedTuple):
     """The method's settings and constants: ``theta``, ``gamma`` (gap stabilisation), ``lookahead``
     [m]; the nodal mass matrix ``M`` and the envelope ``first`` of W; the pulleys with the
-    look-ahead added to their radii (``pulleys_la``); the contact model of the LCP solve (dense
-    basis solves: the structured solve is written for the mass matrix's compliance, W is not M).
+    look-ahead added to their radii (``pulleys_la``); the contact model of the LCP solve (its basis
+    systems solved through W: :mod:`~beltdrive.engine.lcp.saddle`).
     ``last_*`` (P,) hold the last step's contact impulses per material point [N s]
     (``last_pulley`` -1: not in the contact problem), relative tangential velocity at the end of
     the step [m/s], cone; ``last_Q`` (nb,) the belt's generalised impulse ``G^T P`` on the body
@@ -105,7 +104,10 @@ class MoreauParams(NamedTuple):
     ``energy`` (:data:`N_ENERGY`,) the energy flows since the start [J], summed step by step and
     never reset (:data:`ENERGY_TERMS`, module notes *Energy*).  ``W`` (2, n_dof, n_dof) is the
     step's buffer of the iteration matrix and its factor, its lower and its transposed upper
-    triangle (zero outside the envelope, :func:`~beltdrive.engine.tangent.iteration_matrix_into`)."""
+    triangle (zero outside the envelope, :func:`~beltdrive.engine.tangent.iteration_matrix_into`);
+    ``W0`` the same before the factorisation (its envelope), ``K`` (2 (nq + 2 P)^2,) the buffer
+    of the saddle-point factor of the basis solves (:class:`~beltdrive.engine.lcp.saddle.SaddleGeometry`;
+    only envelopes are written, so most of it is never touched)."""
 
     theta: float
     gamma: float
@@ -127,6 +129,8 @@ class MoreauParams(NamedTuple):
     acc_time: np.ndarray
     energy: np.ndarray
     W: np.ndarray
+    W0: np.ndarray
+    K: np.ndarray
 
 
 #: the energy flows of :attr:`MoreauParams.energy`, in its order (names of the recorded variables)
@@ -148,12 +152,13 @@ def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: f
     return MoreauParams(theta=float(theta), gamma=float(gamma), lookahead=float(lookahead_m),
                         M=np.ascontiguousarray(system.mesh.mbar, dtype=float), first=first,
                         pulleys_la=pul._replace(radius=pul.radius + float(lookahead_m)),
-                        contact_lcp=model.contact._replace(structured=False),
+                        contact_lcp=model.contact._replace(structured=True),
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
                         last_UT=np.zeros(P), last_mu=np.zeros(P), last_Q=np.zeros(model.layout.nb),
                         last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
                         acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1), energy=np.zeros(N_ENERGY),
-                        W=np.zeros((2, nq, nq)))
+                        W=np.zeros((2, nq, nq)), W0=np.zeros((2, nq, nq)),
+                        K=np.zeros(2 * (nq + 2 * P) ** 2))
 
 
 @njit(**JIT)
@@ -177,75 +182,28 @@ def point_columns(contact, conn, idx, d):
 
 
 @njit(**JIT)
-def belt_delassus(Lo, Up, first, hi, hv):
-    """The belt's part ``D = H^T W^-1 H`` (n, n) of the Delassus matrix, for the columns of H
-    given by their nodal dofs ``hi`` and weights ``hv`` (n, 8) (:func:`point_columns`) and the
-    factor ``(Lo, Up)`` of W in its envelope ``first`` (:func:`~beltdrive.engine.tangent.envelope_lu`).
-
-    The columns of H are solved in the order of their first nonzero row, so that the forward
-    substitution skips the rows above it
-    (:func:`~beltdrive.engine.tangent.envelope_solve_sorted`); row r of D is
-    ``sum_a hv[r, a] (W^-1 H)[hi[r, a], :]``, summed over a in turn (the same sums as entry by
-    entry)."""
-    nq = Lo.shape[0]
-    n = hi.shape[0]
-    start = np.empty(n, dtype=np.int64)
-    for c in range(n):
-        s = hi[c, 0]
-        for a in range(1, 8):
-            s = min(s, hi[c, a])
-        start[c] = s
-    order = np.argsort(start, kind="mergesort")
-    WH = np.zeros((nq, n))  # column j: column order[j] of H, then of W^-1 H
-    st = np.empty(n, dtype=np.int64)
-    for j in range(n):
-        c = order[j]
-        st[j] = start[c]
-        for a in range(8):
-            WH[hi[c, a], j] += hv[c, a]
-    envelope_solve_sorted(Lo, Up, first, WH, st)
-    D = np.empty((n, n))
-    row = np.empty(n)
-    for r in range(n):
-        row[:] = 0.0
-        for a in range(8):
-            w = hv[r, a]
-            k = hi[r, a]
-            for j in range(n):
-                row[j] += w * WH[k, j]
-        for j in range(n):
-            D[r, order[j]] = row[j]
-    return D
-
-
-@njit(**JIT)
-def add_body_delassus(D, bodies, bstate, rb, G):
-    """Add the bodies' part ``G_r M_b^-1 G_c^T`` to D (n, n) for the rows r, c on the same body b
-    (``rb`` (n,) the rows' bodies, ``G`` (n, nd) their body-Jacobian rows in body-local
-    coordinates; zero on prescribed coordinates, :func:`~beltdrive.engine.bodies.minv_times`)."""
-    n = rb.shape[0]
-    nd = G.shape[1]
-    ndof = bodies.ndof
-    MG = np.empty((n, nd))
-    for r in range(n):
-        minv_times(bodies, bstate, rb[r], G[r], MG[r])
-    order = np.argsort(rb, kind="mergesort")  # the rows grouped by body
-    g0 = 0
-    while g0 < n:
-        bb = rb[order[g0]]
-        g1 = g0
-        while g1 < n and rb[order[g1]] == bb:
-            g1 += 1
-        for i in range(g0, g1):
-            r = order[i]
-            for j in range(g0, g1):
-                c = order[j]
-                s = 0.0
-                for e in range(ndof[bb]):
-                    s += MG[r, e] * G[c, e]
-                D[r, c] += s
-        g0 = g1
-    return D
+def impulse_lcp(Uf, gterm, mu, guess, dsc):
+    """The impulse-level LCP of a step (module notes), scaled by ``dsc`` (3 nc,;
+    :func:`~beltdrive.engine.lcp.saddle.approximate_scaling`): the points' free relative
+    velocities ``Uf`` (2 nc,: normal, then tangential) [m/s], the gap-stabilising term ``gterm``
+    (nc,) [m/s], the cones ``mu`` (nc,) and the guessed basis.  Unknowns ``x = [P_N, P_H01,
+    kappa_2]`` with ``P_T = P_H01 - mu P_N``, ``b = [Uf_N + gterm, Uf_T, 0]``.  The matrix
+    ``A = D T`` (D the Delassus matrix, T the map to [P_N, P_T]) is not formed here: the warm
+    start applies it through W's factor and forms it only for a dense solve
+    (:mod:`beltdrive.engine.lcp.saddle`), so ``Am`` is empty and ``maxabs_As`` is the bound
+    ``1 + max mu`` of the mechanical block (scaled to a diagonal near one; for the tolerances'
+    scale) or the largest constant entry.  Returns the
+    :class:`~beltdrive.engine.lcp.assemble.ScaledLCP`."""
+    nc = mu.shape[0]
+    size = 3 * nc
+    b = np.zeros(size)
+    mx = 1.0
+    for i in range(nc):
+        b[i] = Uf[i] + gterm[i]
+        b[nc + i] = Uf[nc + i]
+        mx = max(mx, 1.0 + mu[i], abs(dsc[nc + i]), abs(2.0 * mu[i] * dsc[i]))
+    bs = dsc * b
+    return ScaledLCP(b, dsc, np.empty((0, 0)), bs, guess, mx, (nc, nc, np.arange(nc), mu.copy()))
 
 
 @njit(inline="always", **JIT)
@@ -378,6 +336,11 @@ def moreau_step(model, data, par, t, y, h):
     Lo = par.W[0]
     Up = par.W[1]
     iteration_matrix_into(Lo, Up, par.first, par.M, conn, Kt, Ct, h * th, h * h * th * th)
+    W0 = par.W0
+    for i in range(nq):  # W before its factorisation, for the saddle-point basis solves
+        for j in range(par.first[i], i + 1):
+            W0[0, i, j] = Lo[i, j]
+            W0[1, i, j] = Up[i, j]
     if not envelope_lu(Lo, Up, par.first):
         return STATUS_DIVERGED, y
     first = par.first
@@ -468,8 +431,6 @@ def moreau_step(model, data, par, t, y, h):
                         G[nc + i, e] = kin.GT[i, e]
                     rb[i] = kin.body[i]
                     rb[nc + i] = kin.body[i]
-                D = belt_delassus(Lo, Up, first, hi, hv)
-                add_body_delassus(D, bodies, bss, rb, G)
                 Uf = np.empty(n2)
                 for rr in range(n2):
                     Uf[rr] = _dot_cols(hi, hv, rr, v_free) + _body_dot(G, rr, rb[rr], dof0, ndof, u_free)
@@ -478,41 +439,27 @@ def moreau_step(model, data, par, t, y, h):
                     p = kin.idx[i]
                     stuck = data.memN[p] and data.memH[p] and not data.memK[p]
                     mu[i] = pul.mu0[kin.pulley[i]] if stuck else pul.mu[kin.pulley[i]]
-                # mechanical block, x = [P_N, P_H01, kappa_2] with P_T = P_H01 - mu P_N
-                size = 3 * nc
-                # A = D T (T: P_T = P_H01 - mu P_N), scaled symmetrically to unit diagonal
-                b = np.zeros(size)
+                gterm = np.empty(nc)  # the gap-stabilising term gamma g*_N / (h theta)
+                guess = np.empty(3 * nc, dtype=np.bool_)
                 for i in range(nc):
-                    b[i] = Uf[i] + par.gamma * (kin.gN[i] + la) / (h * th)
-                    b[nc + i] = Uf[nc + i]
-                dsc = np.ones(size)
-                for rr in range(n2):
-                    arr = D[rr, rr] - D[rr, nc + rr] * mu[rr] if rr < nc else D[rr, rr]
-                    dsc[rr] = 1.0 / math.sqrt(max(arr, 1e-300))
-                Am = np.empty((n2, n2))
-                mx = 0.0
-                for rr in range(n2):
-                    for c in range(nc):
-                        Am[rr, c] = (D[rr, c] - D[rr, nc + c] * mu[c]) * dsc[rr] * dsc[c]
-                        Am[rr, nc + c] = D[rr, nc + c] * dsc[rr] * dsc[nc + c]
-                    for c in range(n2):
-                        mx = max(mx, abs(Am[rr, c]))
-                for i in range(nc):
-                    mx = max(mx, abs(dsc[nc + i]))
-                    mx = max(mx, abs(2.0 * mu[i] * dsc[i]))
-                bs = dsc * b
-                guess = np.empty(size, dtype=np.bool_)
-                for i in range(nc):
+                    gterm[i] = par.gamma * (kin.gN[i] + la) / (h * th)
                     p = kin.idx[i]
                     guess[i] = data.memN[p]
                     guess[nc + i] = data.memH[p]
                     guess[2 * nc + i] = data.memK[p]
+                Phi = np.zeros((bodies.free.shape[0], nd, nd))
+                for bb in range(bodies.free.shape[0]):
+                    inverse_inertia(bodies, bss, bb, Phi[bb])
+                dsc = approximate_scaling(con.cc, kin.idx, kin.body, kin.GN, kin.GT, Phi, nc)
+                prob = impulse_lcp(Uf, gterm, mu, guess, dsc)
                 ar = np.arange(nc)
-                prob = ScaledLCP(b, dsc, Am, bs, guess, mx, (nc, nc, ar, mu.copy()))
                 z = np.zeros(nc)
                 sets_ = ContactSets(np.empty(0, dtype=np.int64), ar, ar.copy(), np.zeros(nc, dtype=np.bool_), z,
                                     np.ones(nc, dtype=np.bool_), z.copy(), mu.copy(), mu.copy())
-                sol = solve_lcp(prob, sets_, kin, par.contact_lcp, bodies, bss, data)
+                geo = SaddleGeometry(dsc, prob.b, prob.bs, prob.ks, prob.maxabs_As, par.contact_lcp.check_tol, mu,
+                                     W0, par.W, first, conn, con.elem[kin.idx], hiN, hvN, hiT, hvT, kin.body, kin.GN,
+                                     kin.GT, Phi, par.K, np.empty((n2, n2)), np.zeros(1, dtype=np.bool_))
+                sol = solve_lcp_geo(prob, nc, nc, geo, par.contact_lcp, data)
                 cnt[C_LCP_SOLVES] += 1
                 cnt[C_MAX_LCP_SIZE] = max(cnt[C_MAX_LCP_SIZE], sol.size)
                 if not sol.ok:

@@ -11,7 +11,7 @@ from typing import ClassVar
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import body_kinematics, body_kinetic_energy, joint_torques, wheel_torques
+from .bodies import body_kinematics, body_kinetic_energy
 from .constants import SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from .contact import contact_kinematics
 from .moreau import ENERGY_TERMS, MoreauParams, moreau_params, moreau_stepper
@@ -39,13 +39,13 @@ class MoreauSystem(System):
         return moreau_stepper(self.par)
 
     def copy(self) -> "MoreauSystem":
-        par = self.par._replace(**{k: getattr(self.par, k).copy() for k in _LAST_FIELDS})
+        par = self.par._replace(**{k: getattr(self.par, k).copy() for k in _LAST_FIELDS},
+                                **{k: np.zeros_like(getattr(self.par, k)) for k in _WORK_FIELDS})
         return replace(self, data=self.data.copy(), par=par)
 
     def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
         from .output import hub_loads, point_lengths, sample, wrap_angles
 
-        rec = sample(self, t, y, bp_xi, record_nodes)
         par = self.par
         dt = float(par.acc_time[0])
         acc_Q = par.acc_Q.copy()
@@ -53,14 +53,14 @@ class MoreauSystem(System):
         acc_PT = par.acc_PT.copy()
         for a in (par.acc_PN, par.acc_PT, par.acc_Q, par.acc_time):
             a[:] = 0.0
+        Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
+        # the torques and the arms' belt moments from the mean impulses, no RK4 evaluation
+        rec = sample(self, t, y, bp_xi, record_nodes, Q_belt=Q_belt)
         model = self.model
         y = np.ascontiguousarray(y, dtype=float)
         p, pd, qb, ub = self.split(y)
         qb = np.ascontiguousarray(qb)
         bs = body_kinematics(model, float(t), qb, np.ascontiguousarray(ub))
-        Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
-        rec["belt_torque_Nm"] = wheel_torques(model, Q_belt)
-        rec["drive_torque_Nm"] = joint_torques(model, qb, bs, Q_belt)
         rec.update({name: float(par.energy[k]) for k, name in enumerate(ENERGY_TERMS)})
         rec["body_kinetic_energy_J"] = body_kinetic_energy(model, bs)
         if not self.has_contact:
@@ -102,6 +102,8 @@ class MoreauSystem(System):
 # the arrays of MoreauParams a step writes (W: the iteration matrix's buffer), copied with the system
 _LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_Q", "last_h", "acc_PN", "acc_PT",
                 "acc_Q", "acc_time", "energy", "W")
+# work buffers of a step (written before they are read): a copy gets its own, not their contents
+_WORK_FIELDS = ("W0", "K")
 
 
 def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:

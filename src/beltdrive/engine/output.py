@@ -19,8 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import arm_states, bearing_torques, joint_torques, wheel_angles, wheel_torques
+from .bodies import arm_states, bearing_torques, body_kinematics, joint_torques, wheel_angles, wheel_torques
 from .constants import KIND_SPEED, STATUS_OK
+from .contact import contact_kinematics
 from .rhs import evaluate
 from .system import System
 
@@ -109,22 +110,31 @@ def record_layout(system: System) -> dict:
     return out
 
 
-def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
+def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True,
+           Q_belt: np.ndarray | None = None) -> dict:
     """The recorded quantities at (t, y); ``bp_xi`` the fractions of each element where the axial
-    force is recorded."""
+    force is recorded.  ``Q_belt``: the belt's generalised force on the body coordinates when the
+    integrator has it (Moreau-Jean: the mean of its impulses over the output interval); the state
+    is then not evaluated (no contact LCP), and of the contact quantities only the gaps and the
+    span tensions are recorded here (the integrator records its own forces)."""
     y = np.ascontiguousarray(y, dtype=float)
     model = system.model
-    ev = evaluate(model, system.data.probe(), float(t), y)
-    p, pd, qb, _ = system.split(y)
+    p, pd, qb, ub = system.split(y)
+    if Q_belt is None:
+        ev = evaluate(model, system.data.probe(), float(t), y)
+        bs = ev.bodies
+        Q_belt = ev.Q_belt
+    else:
+        ev = None
+        bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub))
     conn = model.belt.conn
     E = gather_elements(p, conn)
     Ed = gather_elements(pd, conn)
-    bs = ev.bodies
     rec = {
         "theta_rad": wheel_angles(model, qb),
         "omega_rad_s": bs.w.copy(),
-        "drive_torque_Nm": joint_torques(model, qb, bs, ev.Q_belt),
-        "belt_torque_Nm": wheel_torques(model, ev.Q_belt),
+        "drive_torque_Nm": joint_torques(model, qb, bs, Q_belt),
+        "belt_torque_Nm": wheel_torques(model, Q_belt),
         "bearing_torque_Nm": bearing_torques(model, bs),
         "axial_force_N": system.element.axial_force(E, Ed, bp_xi).ravel(),
         "kinetic_energy_J": system.mesh.kinetic_energy(pd),
@@ -136,10 +146,15 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
         arm = arm_states(model, qb, bs.u)
         bodies = model.bodies
         rec.update({"arm_angle_rad": arm[:, 0], "arm_rate_rad_s": arm[:, 1], "arm_torque_Nm": arm[:, 2],
-                    "arm_belt_moment_Nm": np.array([ev.Q_belt[bodies.dof0[b] + 1]
+                    "arm_belt_moment_Nm": np.array([Q_belt[bodies.dof0[b] + 1]
                                                     for b in np.flatnonzero(bodies.arm >= 0)])})
     if system.has_contact:
-        rec.update(_contact_record(system, E, Ed, ev, ev.bodies.c, system.centres0))
+        if ev is not None:
+            rec.update(_contact_record(system, E, Ed, ev, bs.c, system.centres0))
+        else:
+            kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
+            rec["gN_m"] = kin.g_all.copy()
+            rec["span_tension_N"] = span_tensions(system, E, Ed, bs.c, system.centres0)
         rec["slip_ratio"] = slip_ratios(system, bs.w)
     return rec
 

@@ -35,9 +35,9 @@ from ..bodies import inverse_inertia
 from .assemble import full_scaled
 from .lemke import _finish, lemke
 from .structured import BasisGeometry
-from .warm import lcp_warm, max_abs, repair_basis
+from .warm import lcp_block, lcp_warm, max_abs, repair_basis
 
-__all__ = ["LCPSolution", "solve_lcp", "lemke_regularised"]
+__all__ = ["LCPSolution", "solve_lcp", "solve_lcp_geo", "lemke_regularised"]
 
 
 class LCPSolution(NamedTuple):
@@ -85,14 +85,33 @@ def lemke_regularised(As, bs, nr, max_it, check_tol):
 @njit(inline="always", **JIT)
 def solve_lcp(prob, sets_, kin, contact, bodies, bstate, data):
     """Solve the LCP ``prob`` (:class:`~beltdrive.engine.lcp.assemble.ScaledLCP`) of the sets
-    ``sets_``; counts the Lemke calls, retries, regularised solves and failures in
-    ``data.counters``.  ``bodies``, ``bstate``: the bodies' declaration and state (their
-    inverse-inertia blocks enter the structured basis solve)."""
+    ``sets_`` (RK4's acceleration-level LCP) by :func:`solve_lcp_geo` with the
+    :class:`~beltdrive.engine.lcp.structured.BasisGeometry` of the points ``kin``; ``bodies``,
+    ``bstate``: the bodies' declaration and state (their inverse-inertia blocks enter the
+    structured basis solve)."""
     nN = sets_.iN.shape[0]
     nH = sets_.iH.shape[0]
-    e = np.empty(0)
     if nN == 0 and nH == 0:
+        e = np.empty(0)
         return LCPSolution(e, e, e, np.empty(0, dtype=np.bool_), prob.dsc, -1, True)
+    free = bodies.free
+    Phi = np.zeros((free.shape[0], free.shape[1], free.shape[1]))
+    if contact.warm:
+        for b in range(free.shape[0]):
+            inverse_inertia(bodies, bstate, b, Phi[b])
+    geo = BasisGeometry(prob.Am, prob.dsc, prob.b, sets_.iN, sets_.iH, kin.idx, kin.body, kin.m, kin.t, kin.GN,
+                        kin.GT, sets_.mu, sets_.mu0, sets_.stick, sets_.sgn, contact.cc, free, Phi, data.ckey,
+                        data.cbuf)
+    return solve_lcp_geo(prob, nN, nH, geo, contact, data)
+
+
+@njit(inline="always", **JIT)
+def solve_lcp_geo(prob, nN, nH, geo, contact, data):
+    """The solution policy (module notes) for the LCP ``prob`` with ``nN`` normal and ``nH``
+    tangential rows (at least one), its structured basis solves by
+    :func:`~beltdrive.engine.lcp.warm.basis_solve` on ``geo`` (when ``contact.structured``); counts
+    the Lemke calls, retries, regularised solves and failures in ``data.counters``."""
+    e = np.empty(0)
     Am = prob.Am
     bs = prob.bs
     dsc = prob.dsc
@@ -103,17 +122,10 @@ def solve_lcp(prob, sets_, kin, contact, bodies, bstate, data):
     yex = e
     basis = np.empty(0, dtype=np.bool_)
     if contact.warm:
-        free = bodies.free
-        Phi = np.zeros((free.shape[0], free.shape[1], free.shape[1]))
-        for b in range(free.shape[0]):
-            inverse_inertia(bodies, bstate, b, Phi[b])
-        geo = BasisGeometry(Am, dsc, prob.b, sets_.iN, sets_.iH, kin.idx, kin.body, kin.m, kin.t, kin.GN,
-                            kin.GT, sets_.mu, sets_.mu0, sets_.stick, sets_.sgn, contact.cc, free, Phi, data.ckey,
-                            data.cbuf)
         method, x, yl, basis, _nfact, yex = lcp_warm(Am, bs, prob.guess, prob.maxabs_As, prob.ks, contact.check_tol,
                                                      MAX_PIVOT_ROUNDS, MAX_SEARCH, dsc, geo, contact.structured)
     if method < 0:
-        As = full_scaled(Am, dsc, prob.ks)
+        As = full_scaled(lcp_block(geo, Am), dsc, prob.ks)
         max_it = LEMKE_ITERATIONS_PER_ROW * (size + 1)
         data.counters[C_LEMKE_CALLS] += 1
         lst, x, yl, _it = lemke(As, bs, np.ones(size), max_it, LEMKE_PIVOT_TOL, contact.check_tol)

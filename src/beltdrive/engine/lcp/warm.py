@@ -8,15 +8,80 @@ complementarity and residual.  Lemke's algorithm (:mod:`.lemke`) is the last res
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from ..constants import JIT
 from .assemble import scaled_matvec, scaled_submatrix
+from .saddle import SaddleGeometry, saddle_basis_solve, saddle_dense_block, saddle_matvec
 from .structured import structured_basis_solve
 
-__all__ = ["repair_basis", "lcp_warm", "max_abs"]
+__all__ = ["repair_basis", "lcp_warm", "max_abs", "basis_solve", "lcp_matvec", "lcp_block"]
 
 _JIT = JIT
+
+
+# The operations of the warm start that depend on the kind of LCP, chosen by the type of its
+# geometry: a BasisGeometry (RK4's acceleration LCP, whose scaled matrix is formed) or a
+# SaddleGeometry (Moreau-Jean's impulse LCP, whose matrix is applied through W's factor and
+# formed only for a dense solve).
+
+
+def _is_saddle(geo):
+    return isinstance(geo, types.BaseNamedTuple) and geo.instance_class is SaddleGeometry
+
+
+def basis_solve(basis, geo):
+    """The structured basis solve for the kind of ``geo``: ``(ok, x, y)`` with x unscaled and y
+    the scaled ``As x_s + bs`` where the solve gives it (empty otherwise), by
+    :func:`~beltdrive.engine.lcp.saddle.saddle_basis_solve` for a
+    :class:`~beltdrive.engine.lcp.saddle.SaddleGeometry`, by
+    :func:`~beltdrive.engine.lcp.structured.structured_basis_solve` for a
+    :class:`~beltdrive.engine.lcp.structured.BasisGeometry`."""
+    if isinstance(geo, SaddleGeometry):
+        return saddle_basis_solve(basis, geo)
+    ok, x = structured_basis_solve(basis, geo)
+    return ok, x, np.empty(0)
+
+
+def lcp_matvec(geo, Am, x, bs, dsc, ks):
+    """``As x + bs`` (x scaled) for the kind of ``geo``."""
+    if isinstance(geo, SaddleGeometry):
+        return saddle_matvec(geo, x)
+    return scaled_matvec(Am, x, bs, dsc, ks)
+
+
+def lcp_block(geo, Am):
+    """The scaled mechanical block for a dense solve: ``Am``, or the one that
+    :func:`~beltdrive.engine.lcp.saddle.saddle_dense_block` builds."""
+    if isinstance(geo, SaddleGeometry):
+        return saddle_dense_block(geo)
+    return Am
+
+
+@overload(basis_solve, inline="always")
+def _ol_basis_solve(basis, geo):
+    if _is_saddle(geo):
+        return lambda basis, geo: saddle_basis_solve(basis, geo)
+
+    def impl(basis, geo):
+        ok, x = structured_basis_solve(basis, geo)
+        return ok, x, np.empty(0)
+    return impl
+
+
+@overload(lcp_matvec, inline="always")
+def _ol_lcp_matvec(geo, Am, x, bs, dsc, ks):
+    if _is_saddle(geo):
+        return lambda geo, Am, x, bs, dsc, ks: saddle_matvec(geo, x)
+    return lambda geo, Am, x, bs, dsc, ks: scaled_matvec(Am, x, bs, dsc, ks)
+
+
+@overload(lcp_block, inline="always")
+def _ol_lcp_block(geo, Am):
+    if _is_saddle(geo):
+        return lambda geo, Am: saddle_dense_block(geo)
+    return lambda geo, Am: Am
 
 
 @njit(**_JIT)
@@ -44,8 +109,8 @@ def _maxabs(x):
 def _basis_solution(Am, bs, basis, dsc, ks, geo, structured):
     """x with x_F = -A_FF^-1 b_F (F the basic indices), y = A x + b with y_F = 0 (and y before
     that); ok false when A_FF is singular.  With
-    ``structured`` the basis system is solved by :func:`structured_basis_solve`, else (or when that
-    fails) densely."""
+    ``structured`` the basis system is solved by :func:`basis_solve` (for the kind of ``geo``),
+    else (or when that fails) densely."""
     n = bs.shape[0]
     nf = 0
     for i in range(n):
@@ -58,15 +123,17 @@ def _basis_solution(Am, bs, basis, dsc, ks, geo, structured):
             F[c] = i
             c += 1
     done = False
+    y_full = np.empty(0)
     if structured:
-        ok, xu = structured_basis_solve(basis, geo)
+        ok, xu, y_full = basis_solve(basis, geo)
         if ok:
             x = xu / dsc
             done = True
     if not done:
+        y_full = np.empty(0)
         x = np.zeros(n)
         if nf:
-            Aff = scaled_submatrix(Am, dsc, ks, F)
+            Aff = scaled_submatrix(lcp_block(geo, Am), dsc, ks, F)
             rhs = np.empty(nf)
             for r in range(nf):
                 rhs[r] = -bs[F[r]]
@@ -76,7 +143,8 @@ def _basis_solution(Am, bs, basis, dsc, ks, geo, structured):
                 return False, x, bs.copy(), bs.copy()
             for r in range(nf):
                 x[F[r]] = xf[r]
-    y_full = scaled_matvec(Am, x, bs, dsc, ks)
+    if y_full.shape[0] != n:
+        y_full = lcp_matvec(geo, Am, x, bs, dsc, ks)
     y = y_full.copy()
     for r in range(nf):
         y[F[r]] = 0.0
@@ -102,7 +170,7 @@ def _infeasible(basis, x, y, tol, mb, maxabs_A, bad):
 
 
 @njit(**_JIT)
-def _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A):
+def _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A, geo):
     """Accept a sign-feasible basis solution after the full check (signs, complementarity,
     residual): clips x (in place) and fills y; returns ``(ok, y_exact)``."""
     n = x.shape[0]
@@ -117,7 +185,7 @@ def _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A):
     if not finite:
         return False, y_full
     # A x + b at the clipped x (the same product as y_full when nothing was clipped)
-    y_exact = scaled_matvec(Am, x, bs, dsc, ks) if clipped else y_full
+    y_exact = lcp_matvec(geo, Am, x, bs, dsc, ks) if clipped else y_full
     # check_solution(As, bs, x, max(y_exact, 0), tol)
     sx = max(1.0, _maxabs(x))
     scale = 1.0 + mb + maxabs_A * sx
@@ -184,7 +252,7 @@ def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, max_search, dsc
             first_bad[:] = bad
             first_nbad = nbad
         if nbad == 0:
-            ok, y_exact = _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A)
+            ok, y_exact = _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A, geo)
             if ok:
                 return (0 if rnd == 0 else 1), x, y, basis, factorisations, y_exact
             break
@@ -273,7 +341,7 @@ def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, max_search, dsc
             basis = best_basis
             bad = best_bad_v
             if best_nb == 0:
-                ok, y_exact = _accept(Am, bs, best_x, best_y, best_yf, dsc, ks, tol, mb, maxabs_A)
+                ok, y_exact = _accept(Am, bs, best_x, best_y, best_yf, dsc, ks, tol, mb, maxabs_A, geo)
                 if ok:
                     return 2, best_x, best_y, basis, factorisations, y_exact
                 break
