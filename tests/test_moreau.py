@@ -62,6 +62,35 @@ def test_simulate_runs_the_example_with_moreau_jean():
     assert np.any(out.recorder.data["contact_set"][-1] == SET_STICKING)
 
 
+def test_sample_takes_torques_and_arm_moment_from_the_impulses():
+    """A Moreau-Jean sample of a drive with a tensioner arm (24 elements, 200 steps, a sample
+    every 20): the belt torques and the arm's belt moment are the means of the step impulses
+    since the previous sample, not an acceleration-level LCP at the sampled state."""
+    from beltdrive.simulation import simulate
+
+    d = load_drive(EXAMPLES / "tensioner_three_pulley.toml")
+    h = 5e-5
+    d = d.model_copy(update={"belt": d.belt.model_copy(update={"elements": 24}),
+                             "solver": d.solver.model_copy(update={"integrator": "moreau_jean", "step_s": h,
+                                                                   "output_interval_s": 20 * h})})
+    out = simulate(d, progress=False, t_end=200 * h)
+    assert out.success, out.integration.message
+    sysm = with_moreau(build(d))
+    k, y, st = moreau_steps(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, 180, sysm.par)
+    Q = np.zeros(sysm.model.layout.nb)
+    for k0 in range(180, 200):
+        k, y, st = moreau_steps(sysm.model, sysm.data, y, 0.0, h, k0, k0 + 1, sysm.par)
+        Q += sysm.par.last_Q
+    Q /= 20 * h
+    bodies = sysm.model.bodies
+    arms = np.flatnonzero(bodies.arm >= 0)
+    assert arms.size == 1
+    rec = out.recorder.data
+    np.testing.assert_allclose(rec["arm_belt_moment_Nm"][-1], Q[bodies.dof0[arms] + 1], rtol=1e-9)
+    np.testing.assert_allclose(rec["belt_torque_Nm"][-1], wheel_torques(sysm.model, Q), rtol=1e-9)
+    assert np.all(np.isfinite(rec["span_tension_N"][-1])) and np.all(np.isfinite(rec["gN_m"][-1]))
+
+
 @pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),
                                         ({"theta": 1.5}, "theta")])
 def test_bad_solver_keys_are_refused(bad, field):
