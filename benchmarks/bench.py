@@ -602,9 +602,11 @@ def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
     return res
 
 
-def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200) -> dict:
+def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200, repeats=3) -> dict:
     """Cost per Moreau-Jean step of the example with ``elements`` elements, timed over
-    ``timed_steps`` steps after ``t_spin`` s from rest, and per simulated second at its step."""
+    ``timed_steps`` steps after ``t_spin`` s from rest, ``repeats`` times from the same state (a
+    copy of the system each time; the median, all repeats recorded: one block of 200 steps
+    scatters by up to 40 % on a shared virtual machine), and per simulated second at its step."""
     from beltdrive.engine.moreau_system import with_moreau
 
     rows = []
@@ -616,18 +618,23 @@ def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200) -> 
         sysm = with_moreau(build(drive))
         stepper = sysm.stepper
         n_spin = int(round(t_spin / h))
-        k, y, st = stepper(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, n_spin)
-        c0 = time.process_time()
-        w0 = time.perf_counter()
-        k, y, st = stepper(sysm.model, sysm.data, y, 0.0, h, n_spin, n_spin + timed_steps)
-        wall = time.perf_counter() - w0
-        cpu = time.process_time() - c0
+        k, y0, st = stepper(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, n_spin)
+        walls, cpus = [], []
+        for _ in range(repeats):
+            s2 = sysm.copy()
+            c0 = time.process_time()
+            w0 = time.perf_counter()
+            k, y, st = s2.stepper(s2.model, s2.data, y0.copy(), 0.0, h, n_spin, n_spin + timed_steps)
+            walls.append(time.perf_counter() - w0)
+            cpus.append(time.process_time() - c0)
+        wall = statistics.median(walls)
+        cpu = statistics.median(cpus)
         us = wall / timed_steps * 1e6
-        cnt = sysm.contact_counters()
+        cnt = s2.contact_counters()
         rows.append({"elements": n, "step_s": h, "status": int(st), "us_per_step": us,
                      "cpu_us_per_step": cpu / timed_steps * 1e6, "wall_per_simulated_s": us * 1e-6 / h,
                      "cpu_per_simulated_s": cpu / timed_steps / h, "max_lcp_size": cnt["max_lcp_size"],
-                     "lemke_calls": cnt["lemke_calls"]})
+                     "lemke_calls": cnt["lemke_calls"], "repeats_us_per_step": [w / timed_steps * 1e6 for w in walls]})
         log(f"  Moreau-Jean {n} elements: {us:.0f} us/step ({rows[-1]['cpu_us_per_step']:.0f} processor), "
             f"{rows[-1]['wall_per_simulated_s']:.3g} s per simulated s, LCP size {cnt['max_lcp_size']}")
     sel = [r for r in rows if r["elements"] >= 40]
