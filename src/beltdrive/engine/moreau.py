@@ -41,8 +41,10 @@ point lies on), the impulses solve
 
 the LCP of Eqs. (36)-(39) in impulses and velocities (every point a member of I_N and of I_H: no
 impact set, no velocity tolerance), solved by the engine's policy
-(:func:`~beltdrive.engine.lcp.solve.solve_lcp`: warm start from the previous basis, Lemke,
-retry; every solution checked) and turned into impulses by
+(:func:`~beltdrive.engine.lcp.solve.solve_lcp_geo`: warm start from the previous basis, Lemke,
+retry; every solution checked) without forming D: its basis systems are solved through W and
+its products applied through W's factor (:mod:`beltdrive.engine.lcp.saddle`), and turned into
+impulses by
 :func:`~beltdrive.engine.contact.contact_apply`.  A sticking point ends the step with U_T+ = 0 to
 solver precision.  :mod:`beltdrive.engine.moreau_system` is the Python side (a system whose
 samples record the impulses).  Choices (documented in the README):

@@ -129,8 +129,9 @@ def saddle_basis_solve(basis, geo):
     nd = GN.shape[1]
     nbody = Phi.shape[0]
     x = np.zeros(size)
-    # unknowns per point: nu[i] of them, N first (kind 0: P_N with force n + kap t), then T
-    # (kind 1: P_T with force t); typ: 1 stick, 2 normal only, 3 tangential only, 0/4 none
+    # the unknowns of each point: P_N (force direction n + kap t) where typ is 1 or 2, P_T
+    # (force direction t) where typ is 1 or 3; typ 1 stick, 2 normal only, 3 tangential only,
+    # 0 / 4 none
     typ = np.zeros(nc, dtype=np.int64)
     kap = np.zeros(nc)
     for i in range(nc):
