@@ -418,24 +418,11 @@ def moreau_step(model, data, par, t, y, h):
                 hiT, hvT = point_columns(con, conn, kin.idx, kin.t)
                 n2 = 2 * nc
                 nd = kin.GN.shape[1]
-                hi = np.empty((n2, 8), dtype=np.int64)
-                hv = np.empty((n2, 8))
-                G = np.empty((n2, nd))  # body-Jacobian rows [G_N; G_T] and their bodies
-                rb = np.empty(n2, dtype=np.int64)
+                Uf = np.empty(n2)  # the free relative velocities, normal then tangential
                 for i in range(nc):
-                    for a in range(8):
-                        hi[i, a] = hiN[i, a]
-                        hv[i, a] = hvN[i, a]
-                        hi[nc + i, a] = hiT[i, a]
-                        hv[nc + i, a] = hvT[i, a]
-                    for e in range(nd):
-                        G[i, e] = kin.GN[i, e]
-                        G[nc + i, e] = kin.GT[i, e]
-                    rb[i] = kin.body[i]
-                    rb[nc + i] = kin.body[i]
-                Uf = np.empty(n2)
-                for rr in range(n2):
-                    Uf[rr] = _dot_cols(hi, hv, rr, v_free) + _body_dot(G, rr, rb[rr], dof0, ndof, u_free)
+                    b_ = kin.body[i]
+                    Uf[i] = _dot_cols(hiN, hvN, i, v_free) + _body_dot(kin.GN, i, b_, dof0, ndof, u_free)
+                    Uf[nc + i] = _dot_cols(hiT, hvT, i, v_free) + _body_dot(kin.GT, i, b_, dof0, ndof, u_free)
                 mu = np.empty(nc)
                 for i in range(nc):
                     p = kin.idx[i]
