@@ -15,6 +15,7 @@ Quadrature (Gauss-Legendre, n points integrate degree 2n-1 exactly):
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,6 +74,15 @@ def shape_dxx(xi: np.ndarray, L: float) -> np.ndarray:
         ],
         axis=-1,
     )
+
+
+@functools.lru_cache(maxsize=64)
+def _shape_dx_at(xi: tuple, L: float) -> np.ndarray:
+    """:func:`shape_dx` at the positions ``xi`` (a tuple: the samples ask for the same few
+    positions every time), read-only."""
+    ds = shape_dx(np.array(xi, dtype=float), L)
+    ds.flags.writeable = False
+    return ds
 
 
 def expand(s: np.ndarray) -> np.ndarray:
@@ -147,13 +157,19 @@ class ElementData:
         """K_M e for all elements, Eq. (9) (n, 8)."""
         return E @ self.bending.T
 
-    def strain(self, E: np.ndarray, Edot: np.ndarray, xi: np.ndarray):
-        """Stretch lambda = |r'|, Lagrangian strain eps and its rate at positions xi (n, len(xi))."""
+    def strain(self, E: np.ndarray, Edot: np.ndarray | None, xi: np.ndarray):
+        """Stretch lambda = |r'|, Lagrangian strain eps and its rate at positions xi (n, len(xi))
+        (``Edot`` None: the rate is not computed, None is returned for it)."""
+        return self._strain_at(E, Edot, _shape_dx_at(tuple(np.ravel(np.asarray(xi, dtype=float))), self.L))
+
+    def _strain_at(self, E: np.ndarray, Edot: np.ndarray | None, ds: np.ndarray):
+        """:meth:`strain` with the shape-function derivatives ``ds`` (G, 4) at the positions."""
         n = E.shape[0]
-        ds = shape_dx(np.asarray(xi, dtype=float), self.L)
         rp = np.einsum("ga,nak->ngk", ds, E.reshape(n, 4, 2))
-        rpd = np.einsum("ga,nak->ngk", ds, Edot.reshape(n, 4, 2))
         lam2 = np.einsum("ngk,ngk->ng", rp, rp)
+        if Edot is None:
+            return np.sqrt(lam2), 0.5 * (lam2 - 1.0), None
+        rpd = np.einsum("ga,nak->ngk", ds, Edot.reshape(n, 4, 2))
         return np.sqrt(lam2), 0.5 * (lam2 - 1.0), np.einsum("ngk,ngk->ng", rp, rpd)
 
     def axial_force(self, E: np.ndarray, Edot: np.ndarray, xi: np.ndarray) -> np.ndarray:
@@ -169,14 +185,14 @@ class ElementData:
         """Axial plus bending strain energy [J], with the axial quadrature of the forces
         (exact with full integration; with reduced integration the energy whose gradient
         the forces are)."""
-        _, eps, _ = self.strain(E, np.zeros_like(E), self.axial_xi)
+        _, eps, _ = self._strain_at(E, None, self.axial_dsdx)
         axial = 0.5 * self.EA * np.sum(eps**2 * self.axial_wL)
         bend = 0.5 * np.einsum("ni,ij,nj->", E, self.bending, E)
         return float(axial + bend)
 
     def dissipation(self, E: np.ndarray, Edot: np.ndarray) -> float:
         """Dissipated power int eta*A*eps_dot^2 dx over all elements [W] (axial quadrature of the forces)."""
-        _, _, epsd = self.strain(E, Edot, self.axial_xi)
+        _, _, epsd = self._strain_at(E, Edot, self.axial_dsdx)
         return float(self.etaA * np.sum(epsd**2 * self.axial_wL))
 
 

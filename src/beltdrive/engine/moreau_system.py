@@ -5,6 +5,7 @@ module so that editing it does not invalidate the compiled kernels)."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass, replace
 from typing import ClassVar
 
@@ -43,6 +44,12 @@ class MoreauSystem(System):
                                 **{k: np.zeros_like(getattr(self.par, k)) for k in _WORK_FIELDS})
         return replace(self, data=self.data.copy(), par=par)
 
+    @functools.cached_property
+    def _contact_all(self):
+        """The contact model with every point a candidate (the samples' wrap angles)."""
+        con = self.model.contact
+        return con._replace(always=np.ones(con.elem.shape[0], dtype=np.bool_))
+
     def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
         from .output import hub_loads, point_lengths, sample, wrap_angles
 
@@ -54,27 +61,27 @@ class MoreauSystem(System):
         for a in (par.acc_PN, par.acc_PT, par.acc_Q, par.acc_time):
             a[:] = 0.0
         Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
-        # the torques and the arms' belt moments from the mean impulses, no RK4 evaluation
-        rec = sample(self, t, y, bp_xi, record_nodes, Q_belt=Q_belt)
         model = self.model
         y = np.ascontiguousarray(y, dtype=float)
         p, pd, qb, ub = self.split(y)
-        qb = np.ascontiguousarray(qb)
-        bs = body_kinematics(model, float(t), qb, np.ascontiguousarray(ub))
+        bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub))
+        conn = model.belt.conn
+        E = gather_elements(p, conn)
+        Ed = gather_elements(pd, conn)
+        # the torques and the arms' belt moments from the mean impulses, no RK4 evaluation
+        rec = sample(self, t, y, bp_xi, record_nodes, Q_belt=Q_belt, state=(bs, E, Ed))
         rec.update({name: float(par.energy[k]) for k, name in enumerate(ENERGY_TERMS)})
         rec["body_kinetic_energy_J"] = body_kinetic_energy(model, bs)
         if not self.has_contact:
             return rec
-        conn = model.belt.conn
-        E = gather_elements(p, conn)
-        Ed = gather_elements(pd, conn)
         on = (par.last_pulley >= 0) & (par.last_PN > 0.0)
         P = on.shape[0]
         # wrap angles of every point near a pulley (an edge point of the last step may no longer
         # be a candidate at this state); point lengths over the candidates of this state
-        con_all = model.contact._replace(always=np.ones(P, dtype=np.bool_))
-        kin = contact_kinematics(con_all, par.pulleys_la, model.bodies, bs, E, Ed)
+        kin = contact_kinematics(self._contact_all, par.pulleys_la, model.bodies, bs, E, Ed)
         kin_c = contact_kinematics(model.contact, par.pulleys_la, model.bodies, bs, E, Ed)
+        # the gaps to the pulleys themselves: those to the radii widened by the look-ahead, plus it
+        rec["gN_m"] = kin_c.g_all + par.lookahead
         lN = np.where(on, acc_PN / dt, 0.0) if dt > 0 else np.zeros(P)
         lT = np.where(on, acc_PT / dt, 0.0) if dt > 0 else np.zeros(P)
         stick = np.abs(par.last_PT) < par.last_mu * par.last_PN * (1.0 - STICK_MARGIN)

@@ -21,7 +21,6 @@ import numpy as np
 from .belt import gather_elements
 from .bodies import arm_states, bearing_torques, body_kinematics, joint_torques, wheel_angles, wheel_torques
 from .constants import KIND_SPEED, STATUS_OK
-from .contact import contact_kinematics
 from .rhs import evaluate
 from .system import System
 
@@ -111,12 +110,13 @@ def record_layout(system: System) -> dict:
 
 
 def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True,
-           Q_belt: np.ndarray | None = None) -> dict:
+           Q_belt: np.ndarray | None = None, state: tuple | None = None) -> dict:
     """The recorded quantities at (t, y); ``bp_xi`` the fractions of each element where the axial
     force is recorded.  ``Q_belt``: the belt's generalised force on the body coordinates when the
     integrator has it (Moreau-Jean: the mean of its impulses over the output interval); the state
-    is then not evaluated (no contact LCP), and of the contact quantities only the gaps and the
-    span tensions are recorded here (the integrator records its own forces)."""
+    is then not evaluated (no contact LCP), and of the contact quantities only the span tensions
+    are recorded here (the integrator records its own forces and gaps); ``state``: its
+    ``(bodies' kinematics, E, E')`` at (t, y) when the caller has them."""
     y = np.ascontiguousarray(y, dtype=float)
     model = system.model
     p, pd, qb, ub = system.split(y)
@@ -126,19 +126,25 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
         Q_belt = ev.Q_belt
     else:
         ev = None
-        bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub))
+        bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub)) \
+            if state is None else state[0]
     conn = model.belt.conn
-    E = gather_elements(p, conn)
-    Ed = gather_elements(pd, conn)
+    if state is None:
+        E = gather_elements(p, conn)
+        Ed = gather_elements(pd, conn)
+    else:
+        E, Ed = state[1], state[2]
+    element = system.element
     rec = {
         "theta_rad": wheel_angles(model, qb),
         "omega_rad_s": bs.w.copy(),
         "drive_torque_Nm": joint_torques(model, qb, bs, Q_belt),
         "belt_torque_Nm": wheel_torques(model, Q_belt),
         "bearing_torque_Nm": bearing_torques(model, bs),
-        "axial_force_N": system.element.axial_force(E, Ed, bp_xi).ravel(),
+        "axial_force_N": element.axial_force(E, Ed, bp_xi).ravel(),
         "kinetic_energy_J": system.mesh.kinetic_energy(pd),
-        "strain_energy_J": system.mesh.strain_energy(p),
+        # the mesh's strain energy of p, from its element coordinates E (the same numbers)
+        "strain_energy_J": element.strain_energy(E),
     }
     if record_nodes:
         rec["nodes"] = system.mesh.nodes(p)
@@ -152,8 +158,6 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
         if ev is not None:
             rec.update(_contact_record(system, E, Ed, ev, bs.c, system.centres0))
         else:
-            kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
-            rec["gN_m"] = kin.g_all.copy()
             rec["span_tension_N"] = span_tensions(system, E, Ed, bs.c, system.centres0)
         rec["slip_ratio"] = slip_ratios(system, bs.w)
     return rec
@@ -211,13 +215,15 @@ def point_lengths(system: System, E, active) -> np.ndarray:
     Xa = pts.X[act]
     order = np.argsort(Xa)
     Xs = Xa[order]
-    trib = np.empty_like(Xs)
     if len(Xs) > 1:
-        nxt = np.roll(Xs, -1) - Xs
-        nxt[-1] += L_tot
-        trib[:] = 0.5 * (nxt + np.roll(nxt, 1))
+        nxt = np.empty_like(Xs)  # material distance to the next active point, around the loop
+        nxt[:-1] = Xs[1:] - Xs[:-1]
+        nxt[-1] = Xs[0] - Xs[-1] + L_tot
+        trib = np.empty_like(Xs)
+        trib[1:] = 0.5 * (nxt[1:] + nxt[:-1])
+        trib[0] = 0.5 * (nxt[0] + nxt[-1])
     else:
-        trib[:] = L_tot
+        trib = np.full(len(Xs), L_tot)
     length = np.full(pts.n, np.nan)
     length[act[order]] = trib
     ds = np.einsum("pa,pak->pk", pts.dS4, E[pts.elem].reshape(-1, 4, 2))
@@ -273,15 +279,19 @@ def span_tensions(system: System, E, Ed, c_now, c_0) -> np.ndarray:
     ``c_0``, (np, 2); eccentric pulleys move it)."""
     pts = system.points
     route = system.route
+    spans = system.path.spans
+    if not spans:
+        return np.zeros(0)
     r = np.einsum("pa,pak->pk", pts.S4, E[pts.elem].reshape(-1, 4, 2))
-    out = np.zeros(len(system.path.spans))
-    for s_i, span in enumerate(system.path.spans):
+    near = np.empty(len(spans), dtype=np.int64)
+    for s_i, span in enumerate(spans):
         a, b = route[span.from_pulley], route[span.to_pulley]
         mid = 0.5 * (span.start + span.end) + 0.5 * ((c_now[a] - c_0[a]) + (c_now[b] - c_0[b]))
-        p = int(np.argmin(np.sum((r - mid) ** 2, axis=1)))
-        j = pts.elem[p]
-        out[s_i] = system.element.axial_force(E[j:j + 1], Ed[j:j + 1], np.array([pts.xi[p]]))[0, 0]
-    return out
+        near[s_i] = int(np.argmin(np.sum((r - mid) ** 2, axis=1)))
+    j = pts.elem[near]
+    # every span's element at every chosen position, of which each span takes its own
+    F = system.element.axial_force(E[j], Ed[j], pts.xi[near])
+    return F[np.arange(len(spans)), np.arange(len(spans))].copy()
 
 
 def pulley_means(system: System, rec, window) -> dict:

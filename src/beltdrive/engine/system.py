@@ -4,6 +4,7 @@ the output needs of the drive (element, mesh, path, names).  Built by
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -75,9 +76,10 @@ class System:
     def has_contact(self) -> bool:
         return bool(self.model.contact.enabled)
 
-    @property
+    @functools.cached_property
     def centres0(self) -> np.ndarray:
-        """The wheel centres in the initial state (np, 2) [m]."""
+        """The wheel centres in the initial state (np, 2) [m] (computed once: ``y0`` is not
+        changed after the system is built)."""
         from .bodies import wheel_centres
 
         return wheel_centres(self.model, np.ascontiguousarray(self.split(self.y0)[2]))
