@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 
 from beltdrive.engine import build
-from beltdrive.engine.bodies import wheel_torques
+from beltdrive.engine.belt import gather_elements
+from beltdrive.engine.bodies import body_kinematics, wheel_torques
 from beltdrive.engine.constants import SET_STICKING
+from beltdrive.engine.contact import contact_kinematics
 from beltdrive.engine.moreau import moreau_steps
 from beltdrive.engine.moreau_system import with_moreau
 from beltdrive.model import load_drive, parse_drive
@@ -89,6 +91,17 @@ def test_sample_takes_torques_and_arm_moment_from_the_impulses():
     np.testing.assert_allclose(rec["arm_belt_moment_Nm"][-1], Q[bodies.dof0[arms] + 1], rtol=1e-9)
     np.testing.assert_allclose(rec["belt_torque_Nm"][-1], wheel_torques(sysm.model, Q), rtol=1e-9)
     assert np.all(np.isfinite(rec["span_tension_N"][-1])) and np.all(np.isfinite(rec["gN_m"][-1]))
+    # the recorded gaps are those to the pulleys themselves (the sample takes them from the
+    # kinematics with the look-ahead radii and adds the look-ahead back)
+    model = sysm.model
+    nq, nb = model.layout.nq, model.layout.nb
+    yf = out.integration.y
+    bs = body_kinematics(model, 200 * h, yf[2 * nq:2 * nq + nb].copy(), yf[2 * nq + nb:].copy())
+    conn = model.belt.conn
+    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, gather_elements(yf[:nq], conn),
+                             gather_elements(yf[nq:2 * nq], conn))
+    assert np.min(kin.g_all) < 0.0 < np.max(kin.g_all)
+    np.testing.assert_allclose(rec["gN_m"][-1], kin.g_all, rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),
