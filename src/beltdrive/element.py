@@ -157,13 +157,13 @@ class ElementData:
         """K_M e for all elements, Eq. (9) (n, 8)."""
         return E @ self.bending.T
 
-    def strain(self, E: np.ndarray, Edot: np.ndarray | None, xi: np.ndarray):
-        """Stretch lambda = |r'|, Lagrangian strain eps and its rate at positions xi (n, len(xi))
-        (``Edot`` None: the rate is not computed, None is returned for it)."""
+    def strain(self, E: np.ndarray, Edot: np.ndarray, xi: np.ndarray):
+        """Stretch lambda = |r'|, Lagrangian strain eps and its rate at positions xi (n, len(xi))."""
         return self._strain_at(E, Edot, _shape_dx_at(tuple(np.ravel(np.asarray(xi, dtype=float))), self.L))
 
     def _strain_at(self, E: np.ndarray, Edot: np.ndarray | None, ds: np.ndarray):
-        """:meth:`strain` with the shape-function derivatives ``ds`` (G, 4) at the positions."""
+        """:meth:`strain` with the shape-function derivatives ``ds`` (G, 4) at the positions
+        (``Edot`` None: the rate is not computed, None is returned for it)."""
         n = E.shape[0]
         rp = np.einsum("ga,nak->ngk", ds, E.reshape(n, 4, 2))
         lam2 = np.einsum("ngk,ngk->ng", rp, rp)

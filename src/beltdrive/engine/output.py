@@ -120,20 +120,20 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
     y = np.ascontiguousarray(y, dtype=float)
     model = system.model
     p, pd, qb, ub = system.split(y)
+    if state is None:
+        bs = None
+        E = gather_elements(p, model.belt.conn)
+        Ed = gather_elements(pd, model.belt.conn)
+    else:
+        bs, E, Ed = state
     if Q_belt is None:
         ev = evaluate(model, system.data.probe(), float(t), y)
         bs = ev.bodies
         Q_belt = ev.Q_belt
     else:
         ev = None
-        bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub)) \
-            if state is None else state[0]
-    conn = model.belt.conn
-    if state is None:
-        E = gather_elements(p, conn)
-        Ed = gather_elements(pd, conn)
-    else:
-        E, Ed = state[1], state[2]
+        if bs is None:
+            bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub))
     element = system.element
     rec = {
         "theta_rad": wheel_angles(model, qb),
