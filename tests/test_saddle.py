@@ -26,8 +26,8 @@ from beltdrive.engine import build
 from beltdrive.engine.belt import gather_elements
 from beltdrive.engine.bodies import body_kinematics, inverse_inertia
 from beltdrive.engine.contact import contact_kinematics
-from beltdrive.engine.lcp.saddle import (SaddleGeometry, approximate_scaling, belt_delassus, saddle_basis_solve,
-                                         saddle_dense_block, saddle_matvec)
+from beltdrive.engine.lcp.saddle import (WOODBURY_MAX_ROWS, SaddleGeometry, approximate_scaling, belt_delassus,
+                                         saddle_basis_solve, saddle_dense_block, saddle_factor_buffers, saddle_matvec)
 from beltdrive.engine.lcp.warm import _basis_solution, repair_basis
 from beltdrive.engine.moreau import impulse_lcp, moreau_steps, point_columns
 from beltdrive.engine.moreau_system import with_moreau
@@ -77,7 +77,8 @@ def _geometry(example, n_el, t_run, rng):
     P = model.contact.elem.shape[0]
     geo = SaddleGeometry(prob.dsc, prob.b, prob.bs, prob.ks, prob.maxabs_As, 1e-7, mu, W0, LU, par.first, conn,
                          model.contact.elem[kin.idx], hiN, hvN, hiT, hvT, kin.body, kin.GN, kin.GT, Phi,
-                         np.zeros(2 * (nq + 2 * P) ** 2), np.empty((2 * nc, 2 * nc)), np.zeros(1, dtype=np.bool_))
+                         np.zeros(2 * (nq + 2 * P) ** 2), np.empty((2 * nc, 2 * nc)), np.zeros(1, dtype=np.bool_),
+                         saddle_factor_buffers(nq, nc, nbody, nd))
     # the dense LCP, independently: D from W's factor (belt) and NumPy's inverse of the free
     # inertia blocks (bodies)
     D = belt_delassus(LU[0], LU[1], par.first, np.vstack([hiN, hiT]), np.vstack([hvN, hvT]))
@@ -161,6 +162,55 @@ def test_matrix_free_product_and_dense_block(example, n_el, t_run):
     # the scaling is that of the mass matrix's compliance (W = M + h theta C_t + (h theta)^2 K_t
     # is stiffer along the belt, so the scaled diagonal is below one there), positive
     assert np.all(np.diag(Am)[:nc] > 0.0) and np.all(np.diag(Am)[nc:] > 0.0)
+
+
+# per point: stick, slide -, slide +, tangential only, open (over [P_N, P_H01, kappa_2])
+_KINDS = [(1, 1, 0), (1, 0, 0), (1, 1, 1), (0, 1, 0), (0, 0, 0)]
+
+
+@pytest.mark.parametrize("example, n_el, t_run", CASES)
+def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
+    """After the first basis of a step is factorised, bases that differ from it in a few points
+    are solved by the Woodbury update of that factor (it is kept: the stored row codes stay the
+    first basis's), with the dense solution's accuracy and that of a fresh factorisation; a basis
+    that differs in more rows than WOODBURY_MAX_ROWS is factorised anew."""
+    rng = np.random.default_rng(11)
+    prob, geo, nc, Phi, A = _geometry(example, n_el, t_run, rng)
+    b = prob.b
+    fac = geo.fac
+    base = np.concatenate([np.ones(2 * nc, dtype=np.bool_), np.zeros(nc, dtype=np.bool_)])
+    ok, _x, _y = saddle_basis_solve(base, geo)
+    assert ok and fac.info[0] == 1
+    codes = (fac.rowN.copy(), fac.rowT.copy())
+    for _ in range(30):
+        basis = base.copy()
+        for i in rng.choice(nc, rng.integers(1, 4), replace=False):
+            basis[i], basis[nc + i], basis[2 * nc + i] = _KINDS[rng.integers(len(_KINDS))]
+        F = np.flatnonzero(basis)
+        ref = np.zeros(3 * nc)
+        ref[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
+        scale = max(1.0, np.abs(ref).max())
+        ok, xu, ys = saddle_basis_solve(basis, geo)
+        assert ok and np.abs(xu - ref).max() <= 1e-7 * scale
+        np.testing.assert_allclose(ys, prob.dsc * (A @ xu + b), rtol=0, atol=1e-7 * np.abs(ys).max())
+        assert np.array_equal(fac.rowN, codes[0]) and np.array_equal(fac.rowT, codes[1])  # updated, not refactorised
+    # the same basis from a fresh factor: the update agrees to round-off
+    fac.info[0] = 0
+    ok, xf, _y = saddle_basis_solve(basis, geo)
+    assert ok and np.abs(xf - xu).max() <= 1e-10 * scale
+    assert not np.array_equal(fac.rowN, codes[0]) or not np.array_equal(fac.rowT, codes[1])
+    # many changed rows: factorised anew
+    fac.info[0] = 0
+    ok, _x, _y = saddle_basis_solve(base, geo)
+    assert ok and np.all(fac.rowT == 1)
+    far = base.copy()
+    far[nc:nc + WOODBURY_MAX_ROWS + 1] = False  # that many points slide: their T rows change
+    ok, xu, _y = saddle_basis_solve(far, geo)
+    F = np.flatnonzero(far)
+    ref = np.zeros(3 * nc)
+    ref[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
+    assert ok and np.abs(xu - ref).max() <= 1e-7 * max(1.0, np.abs(ref).max())
+    assert np.count_nonzero(fac.rowT == 2) == WOODBURY_MAX_ROWS + 1
 
 
 def test_saddle_solve_rejects_unrepaired_basis():

@@ -83,7 +83,7 @@ from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_
                         STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
 from .contact import Kinematics, contact_apply, contact_kinematics
 from .lcp.assemble import ContactSets, ScaledLCP
-from .lcp.saddle import SaddleGeometry, approximate_scaling
+from .lcp.saddle import SaddleGeometry, approximate_scaling, saddle_factor_buffers
 from .lcp.solve import solve_lcp_geo
 from .tangent import assemble_dense, element_tangents, envelope_lu, envelope_solve, iteration_matrix_into
 
@@ -447,7 +447,8 @@ def moreau_step(model, data, par, t, y, h):
                                     np.ones(nc, dtype=np.bool_), z.copy(), mu.copy(), mu.copy())
                 geo = SaddleGeometry(dsc, prob.b, prob.bs, prob.ks, prob.maxabs_As, par.contact_lcp.check_tol, mu,
                                      W0, par.W, first, conn, con.elem[kin.idx], hiN, hvN, hiT, hvT, kin.body, kin.GN,
-                                     kin.GT, Phi, par.K, np.empty((n2, n2)), np.zeros(1, dtype=np.bool_))
+                                     kin.GT, Phi, par.K, np.empty((n2, n2)), np.zeros(1, dtype=np.bool_),
+                                     saddle_factor_buffers(nq, nc, Phi.shape[0], nd))
                 sol = solve_lcp_geo(prob, nc, nc, geo, par.contact_lcp, data)
                 cnt[C_LCP_SOLVES] += 1
                 cnt[C_MAX_LCP_SIZE] = max(cnt[C_MAX_LCP_SIZE], sol.size)

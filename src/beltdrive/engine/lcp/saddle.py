@@ -14,14 +14,21 @@ the number of contact points) the same equations are solved as the saddle-point 
 
 (dv, du the velocity changes of the belt and of the bodies from the contact impulses p; the
 columns ``H_f``, ``G_f`` the directions of the unknown impulses, the rows ``H_c``, ``G_c`` those
-of the vanishing velocities).  The belt block is ordered along the belt, each point's unknowns
-after the later node of its element, so that its envelope is W's band widened by the points and
-the factorisation without pivoting (:func:`~beltdrive.engine.tangent.envelope_lu`) is linear in the
-number of elements.  The loop is cut at a node that no point with unknowns touches: its 4
-coordinates, with the bodies' velocity coordinates, form a border eliminated by a Schur
-complement of their size, so that the band has no full rows.  Every solution is checked against the Delassus operator (the basis
-rows' residual, :func:`saddle_matvec`); when a pivot vanishes or the check fails the caller
-solves densely.
+of the vanishing velocities).  Every point has two unknowns (P_N, P_T) and two rows in it,
+whatever the basis: a vanishing velocity, or a row that fixes the impulse (``P_N = 0``,
+``P_T = 0``, or ``P_T = kap P_N`` on the cone's edge), so that the bases of a step differ only in
+the rows of the points whose status changes.  The belt block is ordered along the belt, each
+point's unknowns after the later node of its element, so that its envelope is W's band widened
+by the points and the factorisation without pivoting
+(:func:`~beltdrive.engine.tangent.envelope_lu`) is linear in the number of elements.  The loop is
+cut at a node that no point's element touches: its 4 coordinates, with the bodies' velocity
+coordinates, form a border eliminated by a Schur complement of their size, so that the band has
+no full rows.  The first basis solved in a step is factorised; the later ones (the warm start's
+pivoting and local search change a few points at a time) are solved from that factor by the
+Sherman-Morrison-Woodbury formula over their changed rows, at the cost of a few solves with the
+factor instead of a new factorisation.  Every solution is checked against the Delassus operator
+(the basis rows' residual, :func:`saddle_matvec`); when a pivot vanishes or the check fails
+(after an update: also from a fresh factor) the caller solves densely.
 
 The Delassus matrix is not formed unless a dense solve needs it: ``A x + b`` is applied through
 W's factor (:func:`saddle_matvec`, linear in the elements), and the dense block
@@ -41,10 +48,55 @@ from numba import njit
 from ..constants import JIT
 from ..tangent import envelope_lu, envelope_solve, envelope_solve_sorted
 
-__all__ = ["SaddleGeometry", "saddle_basis_solve", "saddle_matvec", "saddle_dense_block", "belt_delassus",
+__all__ = ["SaddleGeometry", "SaddleFactor", "saddle_factor_buffers", "saddle_basis_solve", "saddle_matvec", "saddle_dense_block", "belt_delassus",
            "approximate_scaling"]
 
 _JIT = JIT
+
+#: rows changed against the step's factorised basis up to which a basis is solved by the
+#: Sherman-Morrison-Woodbury update of that factor (beyond: a new factorisation)
+WOODBURY_MAX_ROWS = 8
+
+
+class SaddleFactor(NamedTuple):
+    """The factorised saddle system of a step (:func:`saddle_basis_solve`), reused by the step's
+    later bases through the Sherman-Morrison-Woodbury formula.
+
+    ``info`` (4,) int: factorised (1) or not (0), the band's size ``na``, the border's ``nbt``,
+    the cut node.  ``rowN``, ``rowT`` (nc,) int and ``kap`` (nc,): the row codes of the factorised
+    basis (:func:`_row_codes`).  The layout: ``pos`` (nc,) each point's first slot (P_N; P_T at
+    ``pos + 1``), ``pos_node`` (nn,) each node's first dof (-1: the cut), ``bpos`` (nbody,) a
+    body's first border position (-1: none), ``fa`` the band's envelope.  Flat buffers, their
+    first values used: ``Z`` (na, 1 + nbt) the band's inverse applied to [the right-hand side,
+    the border columns], ``K21`` (nbt, na) the border rows, ``Sinv`` (nbt, nbt) the inverse of the
+    border's Schur complement, ``z0`` (na,), ``zb0`` (nbt,) the factorised basis's solution.  The
+    band's LU factor itself is in :attr:`SaddleGeometry.K`."""
+
+    info: np.ndarray
+    rowN: np.ndarray
+    rowT: np.ndarray
+    kap: np.ndarray
+    pos: np.ndarray
+    pos_node: np.ndarray
+    bpos: np.ndarray
+    fa: np.ndarray
+    Z: np.ndarray
+    K21: np.ndarray
+    Sinv: np.ndarray
+    z0: np.ndarray
+    zb0: np.ndarray
+
+
+@njit(**_JIT)
+def saddle_factor_buffers(nq, nc, nbody, nd):
+    """An empty :class:`SaddleFactor` (not factorised) for ``nc`` points on a belt of ``nq``
+    coordinates with ``nbody`` bodies of up to ``nd`` velocity coordinates each."""
+    na = nq + 2 * nc
+    nbt = 4 + nbody * nd
+    return SaddleFactor(np.zeros(4, dtype=np.int64), np.zeros(nc, dtype=np.int64), np.zeros(nc, dtype=np.int64),
+                        np.zeros(nc), np.zeros(nc, dtype=np.int64), np.zeros(nq // 4, dtype=np.int64),
+                        np.zeros(nbody, dtype=np.int64), np.zeros(na, dtype=np.int64), np.zeros(na * (1 + nbt)),
+                        np.zeros(nbt * na), np.zeros(nbt * nbt), np.zeros(na), np.zeros(nbt))
 
 
 class SaddleGeometry(NamedTuple):
@@ -62,8 +114,10 @@ class SaddleGeometry(NamedTuple):
     (:func:`~beltdrive.engine.moreau.point_columns`), ``kb`` (nc,) its body, ``GN``, ``GT`` (nc, nd)
     its body-Jacobian rows, ``Phi`` (nbody, nd, nd) the inverse-inertia blocks (zero on prescribed
     coordinates).  ``K`` (2 na^2,): the work buffer of the saddle system's factor (na >= nq + 2 nc
-    unknowns; only the envelope of its two na x na triangles is written); ``Abuf`` (2 nc, 2 nc) the dense mechanical block once built
-    (``have_A[0]``: built in this step; :func:`saddle_dense_block`)."""
+    unknowns; only the envelope of its two na x na triangles is written); ``Abuf`` (2 nc, 2 nc) the
+    dense mechanical block once built (``have_A[0]``: built in this step;
+    :func:`saddle_dense_block`); ``fac`` the step's factorised saddle system
+    (:class:`SaddleFactor`, :func:`saddle_factor_buffers` before the first solve)."""
 
     dsc: np.ndarray
     b: np.ndarray
@@ -88,95 +142,147 @@ class SaddleGeometry(NamedTuple):
     K: np.ndarray
     Abuf: np.ndarray
     have_A: np.ndarray
+    fac: SaddleFactor
 
 
 @njit(**_JIT)
-def saddle_basis_solve(basis, geo):
-    """x (unscaled) of the basis system ``A_FF x_F = -b_F`` of the Moreau-Jean LCP, through the
-    saddle-point system of the module notes.
-
-    Per point i (basis over ``[P_N, P_H01, kappa_2]``; a basic kappa_2 with a non-basic
-    P_H01 is not a repaired basis: not solved here): P_N and P_H01 basic, kappa_2 not (stick):
-    unknowns P_N, P_T, equations U_N = U_T = 0 (in the LCP's rows, ``b + D P = 0``); P_N basic
-    otherwise: P_T = kap P_N with kap = -mu (P_H01 = 0) or +mu (kappa_2 basic: P_H01 = 2 mu P_N),
-    equation U_N = 0; P_N not basic: P_T unknown with U_T = 0 (P_H01 basic, kappa_2 not) or
-    zero.  kappa_2, where basic, is ``-(b_T + (D P)_T)``.  Returns ``(ok, x, y)``: x unscaled, y
-    the scaled ``As x_s + bs`` of :func:`saddle_matvec`; ok false: a zero pivot, or the basis
-    rows' residual above ``tol`` (the scale of the warm start's check): use the dense solve."""
-    dsc = geo.dsc
-    b = geo.b
-    bs = geo.bs
-    maxabs_A = geo.maxabs_A
-    tol = geo.tol
-    mu = geo.mu
-    W = geo.W
-    first = geo.first
-    conn = geo.conn
-    elem = geo.elem
-    hiN = geo.hiN
-    hvN = geo.hvN
-    hiT = geo.hiT
-    hvT = geo.hvT
-    kb = geo.kb
-    GN = geo.GN
-    GT = geo.GT
-    Phi = geo.Phi
-    K = geo.K
-    nc = mu.shape[0]
-    size = 3 * nc
-    nq = W.shape[1]
-    nn = nq // 4
-    nd = GN.shape[1]
-    nbody = Phi.shape[0]
-    x = np.zeros(size)
-    # the unknowns of each point: P_N (force direction n + kap t) where typ is 1 or 2, P_T
-    # (force direction t) where typ is 1 or 3; typ 1 stick, 2 normal only, 3 tangential only,
-    # 0 / 4 none
-    typ = np.zeros(nc, dtype=np.int64)
+def _row_codes(basis, mu, nc):
+    """``(ok, rowN, rowT, kap)``: per point the rows of its two slots in the saddle system of the
+    basis, rowN 1 (U_N = 0) or 0 (P_N = 0), rowT 1 (U_T = 0), 2 (P_T = kap P_N) or 0 (P_T = 0);
+    ok false for an unrepaired basis."""
+    rowN = np.zeros(nc, dtype=np.int64)
+    rowT = np.zeros(nc, dtype=np.int64)
     kap = np.zeros(nc)
     for i in range(nc):
         bn = basis[i]
         bh = basis[nc + i]
         bk = basis[2 * nc + i]
         if bk and not bh:
-            return False, x, x
-        if bn and bh and not bk:
-            typ[i] = 1
-        elif bn:
-            typ[i] = 2
-            kap[i] = mu[i] if bk else -mu[i]
+            return False, rowN, rowT, kap
+        if bn:
+            rowN[i] = 1
+            if bh and not bk:
+                rowT[i] = 1
+            else:
+                rowT[i] = 2
+                kap[i] = mu[i] if bk else -mu[i]
         elif bh and not bk:
-            typ[i] = 3
-        elif bh and bk:
-            typ[i] = 4
-    # the cut: a node c that no element with unknowns touches (else node 0); its 4 dofs join
-    # the border, the other nodes form a path c + 1, ..., c - 1 (W banded along it, no closure)
+            rowT[i] = 1
+    return True, rowN, rowT, kap
+
+
+@njit(inline="always", **_JIT)
+def _point_row(ci, cv, na, s_, code, kap, pos_i, hi, hv, G, i, cut, pos_node, o):
+    """The entries ``(ci[:n], cv[:n])`` of point i's row of slot s_ (0: N, 1: T; at
+    ``pos_i + s_``) with row code ``code`` (columns of the band below ``na``, of the border from
+    ``na``): ``P = 0`` (code 0), ``P_T - kap P_N = 0`` (code 2) or the relative velocity
+    ``hv . dv + G du`` (code 1; ``hi`` the nodal dofs, ``o`` the body's border position or -1).
+    Returns n."""
+    if code == 0:
+        ci[0] = pos_i + s_
+        cv[0] = 1.0
+        return 1
+    if code == 2:
+        ci[0] = pos_i
+        cv[0] = -kap
+        ci[1] = pos_i + 1
+        cv[1] = 1.0
+        return 2
+    n = 0
+    for j in range(8):
+        g = hi[i, j]
+        ci[n] = na + g % 4 if g // 4 == cut else pos_node[g // 4] + g % 4
+        cv[n] = hv[i, j]
+        n += 1
+    if o >= 0:
+        for d in range(G.shape[1]):
+            ci[n] = na + o + d
+            cv[n] = G[i, d]
+            n += 1
+    return n
+
+
+@njit(**_JIT)
+def _small_inverse(S, out):
+    """``out = S^-1`` by Gauss-Jordan elimination with partial pivoting (S (n, n), n the border's
+    size, a few to a few tens; overwritten); False when S is singular."""
+    n = S.shape[0]
+    out[:, :] = 0.0
+    for i in range(n):
+        out[i, i] = 1.0
+    for c in range(n):
+        p = c
+        for r in range(c + 1, n):
+            if abs(S[r, c]) > abs(S[p, c]):
+                p = r
+        piv = S[p, c]
+        if not (abs(piv) > 0.0) or not np.isfinite(piv):
+            return False
+        if p != c:
+            for q in range(n):
+                S[c, q], S[p, q] = S[p, q], S[c, q]
+                out[c, q], out[p, q] = out[p, q], out[c, q]
+        inv = 1.0 / piv
+        for q in range(n):
+            S[c, q] *= inv
+            out[c, q] *= inv
+        for r in range(n):
+            if r != c:
+                f = S[r, c]
+                if f != 0.0:
+                    for q in range(n):
+                        S[r, q] -= f * S[c, q]
+                        out[r, q] -= f * out[c, q]
+    return True
+
+
+@njit(**_JIT)
+def _factorise(geo, fac, rowN, rowT, kap):
+    """Assemble and factorise, into ``geo.K`` and ``fac``, the saddle system of the row codes, and
+    solve it: the layout of the module notes with two slots (P_N, P_T) for every point after the
+    later node of its element (the same for every basis of a step), the loop cut at a node that
+    no point's element touches (else node 0).  Returns False on a zero pivot."""
+    W = geo.W
+    first = geo.first
+    conn = geo.conn
+    elem = geo.elem
+    hiN = geo.hiN
+    hvN = geo.hvN
+    hvT = geo.hvT
+    kb = geo.kb
+    GN = geo.GN
+    GT = geo.GT
+    Phi = geo.Phi
+    K = geo.K
+    nc = rowN.shape[0]
+    nq = W.shape[1]
+    nn = nq // 4
+    nd = GN.shape[1]
+    nbody = Phi.shape[0]
     touched = np.zeros(nn, dtype=np.bool_)
     for i in range(nc):
-        if typ[i] == 1 or typ[i] == 2 or typ[i] == 3:
-            touched[conn[elem[i], 0]] = True
-            touched[conn[elem[i], 1]] = True
+        touched[conn[elem[i], 0]] = True
+        touched[conn[elem[i], 1]] = True
     cut = 0
     for k in range(nn):
         if not touched[k]:
             cut = k
             break
-    rank = np.empty(nn, dtype=np.int64)  # position of a node along the path (-1: the cut)
+    rank = np.empty(nn, dtype=np.int64)
     for k in range(nn):
         rank[k] = (k - cut - 1) % nn
     rank[cut] = -1
-    # each point's unknowns after the later (along the path) of its element's nodes in the band
-    bucket = np.full(nc, -1, dtype=np.int64)
+    bucket = np.empty(nc, dtype=np.int64)
     cnt = np.zeros(nn, dtype=np.int64)
     for i in range(nc):
-        if typ[i] == 1 or typ[i] == 2 or typ[i] == 3:
-            e = elem[i]
-            ka = conn[e, 0]
-            kb_ = conn[e, 1]
-            k = ka if rank[ka] > rank[kb_] else kb_
-            bucket[i] = k
-            cnt[k] += 2 if typ[i] == 1 else 1
-    pos_node = np.full(nn, -1, dtype=np.int64)
+        e = elem[i]
+        ka = conn[e, 0]
+        kb_ = conn[e, 1]
+        k = ka if rank[ka] > rank[kb_] else kb_
+        bucket[i] = k
+        cnt[k] += 2
+    pos_node = fac.pos_node
+    pos_node[:] = -1
     nxt = np.empty(nn, dtype=np.int64)
     a = 0
     for rr in range(nn - 1):
@@ -186,37 +292,31 @@ def saddle_basis_solve(basis, geo):
         a += 4 + cnt[k]
     na = a
     if 2 * na * na > K.shape[0]:
-        return False, x, x
-    posN = np.full(nc, -1, dtype=np.int64)
-    posT = np.full(nc, -1, dtype=np.int64)
+        return False
+    pos = fac.pos
     for i in range(nc):
         k = bucket[i]
-        if k < 0:
-            continue
-        if typ[i] != 3:
-            posN[i] = nxt[k]
-            nxt[k] += 1
-        if typ[i] != 2:
-            posT[i] = nxt[k]
-            nxt[k] += 1
-    # the border: the cut's 4 dofs, then the coordinates of the bodies that carry unknowns and
-    # have a free coordinate (a body whose coordinates are all prescribed does not move: du = 0)
+        pos[i] = nxt[k]
+        nxt[k] += 2
     movable = np.zeros(nbody, dtype=np.bool_)
     for bb in range(nbody):
         for d in range(nd):
             for f in range(nd):
                 if Phi[bb, d, f] != 0.0:
                     movable[bb] = True
-    bpos = np.full(nbody, -1, dtype=np.int64)
+    bpos = fac.bpos
+    bpos[:] = -1
     nbt = 4
     for i in range(nc):
-        if bucket[i] >= 0 and movable[kb[i]] and bpos[kb[i]] < 0:
+        if movable[kb[i]] and bpos[kb[i]] < 0:
             bpos[kb[i]] = nbt
             nbt += nd
-    Lo = K[:na * na].reshape((na, na))  # the factor's triangles, in the buffer's first 2 na^2 values
+    fac.info[1] = na
+    fac.info[2] = nbt
+    fac.info[3] = cut
+    Lo = K[:na * na].reshape((na, na))
     Up = K[na * na:2 * na * na].reshape((na, na))
-    fa = np.empty(na, dtype=np.int64)
-    # the band's envelope: a node's rows from the first dof of its neighbours along the path
+    fa = fac.fa[:na]
     nfirst = pos_node.copy()
     for e in range(conn.shape[0]):
         ka = conn[e, 0]
@@ -230,31 +330,28 @@ def saddle_basis_solve(basis, geo):
         if k == cut:
             continue
         for d in range(4):
-            r = pos_node[k] + d
-            fa[r] = nfirst[k]
+            fa[pos_node[k] + d] = nfirst[k]
     for i in range(nc):
-        if bucket[i] < 0:
-            continue
         e = elem[i]
         lo_ = na
         for kk in (conn[e, 0], conn[e, 1]):
             if kk != cut:
                 lo_ = min(lo_, pos_node[kk])
-        if posN[i] >= 0:
-            fa[posN[i]] = lo_
-        if posT[i] >= 0:
-            fa[posT[i]] = lo_
+        fa[pos[i]] = lo_
+        fa[pos[i] + 1] = lo_
     for r in range(na):
         for c in range(fa[r], r + 1):
             Lo[r, c] = 0.0
         for c in range(fa[r], r):
             Up[r, c] = 0.0
-    B = np.zeros((na, 1 + nbt))  # [rhs, K12]: the band's right-hand side and border columns
-    K21 = np.zeros((nbt, na))
+    ZB = fac.Z[:na * (1 + nbt)].reshape((na, 1 + nbt))  # [rhs, border columns]
+    ZB[:, :] = 0.0
+    Z = ZB[:, 1:]
+    K21 = fac.K21[:nbt * na].reshape((nbt, na))
+    K21[:, :] = 0.0
     K22 = np.zeros((nbt, nbt))
     for d in range(nbt - 4):
         K22[4 + d, 4 + d] = 1.0
-    # W, entry by entry from its triangles (A[g, gg] = W[0, g, gg], A[gg, g] = W[1, g, gg])
     for g in range(nq):
         kg = g // 4
         for gg in range(first[g], g + 1):
@@ -267,10 +364,10 @@ def saddle_basis_solve(basis, geo):
             elif kg == cut:
                 c = pos_node[kk] + gg % 4
                 K21[g % 4, c] = agl
-                B[c, 1 + g % 4] = agu
+                Z[c, g % 4] = agu
             elif kk == cut:
                 r = pos_node[kg] + g % 4
-                B[r, 1 + gg % 4] = agl
+                Z[r, gg % 4] = agl
                 K21[gg % 4, r] = agu
             else:
                 r = pos_node[kg] + g % 4
@@ -282,64 +379,274 @@ def saddle_basis_solve(basis, geo):
                 else:
                     Lo[c, r] = agu
                     Up[c, r] = agl
-    # the points' rows (vanishing velocity) and columns (unknown impulse)
+    ci = np.empty(8 + nd, dtype=np.int64)
+    cv = np.empty(8 + nd)
     for i in range(nc):
-        if bucket[i] < 0:
-            continue
         o = bpos[kb[i]]
         bb = kb[i]
         for s_ in range(2):
-            r = posN[i] if s_ == 0 else posT[i]
-            if r < 0:
-                continue
-            B[r, 0] = -b[i] if s_ == 0 else -b[nc + i]
+            r = pos[i] + s_
+            # the column of the unknown (P_N: direction n, P_T: t)
             for j in range(8):
-                g = hiN[i, j]  # hiT holds the same dofs
-                row_w = hvN[i, j] if s_ == 0 else hvT[i, j]
-                col_w = -(hvN[i, j] + kap[i] * hvT[i, j]) if s_ == 0 else -hvT[i, j]
+                g = hiN[i, j]
+                col_w = -hvN[i, j] if s_ == 0 else -hvT[i, j]
                 if g // 4 == cut:
-                    B[r, 1 + g % 4] += row_w
                     K21[g % 4, r] += col_w
                 else:
-                    c = pos_node[g // 4] + g % 4
-                    Lo[r, c] += row_w
-                    Up[r, c] += col_w
-            if o < 0:
-                continue
-            for d in range(nd):
-                B[r, 1 + o + d] = GN[i, d] if s_ == 0 else GT[i, d]
-                sf = 0.0
-                for f in range(nd):
-                    gf = GN[i, f] + kap[i] * GT[i, f] if s_ == 0 else GT[i, f]
-                    sf += Phi[bb, d, f] * gf
-                K21[o + d, r] = -sf
+                    Up[r, pos_node[g // 4] + g % 4] += col_w
+            if o >= 0:
+                for d in range(nd):
+                    sf = 0.0
+                    for f in range(nd):
+                        sf += Phi[bb, d, f] * (GN[i, f] if s_ == 0 else GT[i, f])
+                    K21[o + d, r] = -sf
+            # the row
+            code = rowN[i] if s_ == 0 else rowT[i]
+            n_ = _point_row(ci, cv, na, s_, code, kap[i], pos[i], hiN, hvN if s_ == 0 else hvT, GN if s_ == 0 else GT, i,
+                            cut, pos_node, o)
+            for e_ in range(n_):
+                c = ci[e_]
+                if c < na:
+                    Lo[r, c] += cv[e_]
+                else:
+                    Z[r, c - na] += cv[e_]
     if not envelope_lu(Lo, Up, fa):
-        return False, x, x
-    envelope_solve(Lo, Up, fa, B)
-    # the border: (K22 - K21 Z1) xb = -K21 Z0, then z = Z0 - Z1 xb
+        return False
+    r0 = _rhs(geo, fac, rowN, rowT, na)
+    for r in range(na):
+        ZB[r, 0] = r0[r, 0]
+    envelope_solve(Lo, Up, fa, ZB)
     S = K22.copy()
-    rhs = np.zeros(nbt)
     for r in range(nbt):
         for c in range(na):
             w = K21[r, c]
             if w != 0.0:
-                rhs[r] -= w * B[c, 0]
                 for q in range(nbt):
-                    S[r, q] -= w * B[c, 1 + q]
-    try:
-        xb = np.linalg.solve(S, rhs)
-    except Exception:  # singular border: the dense solve
-        return False, x, x
-    for r in range(na):
+                    S[r, q] -= w * Z[c, q]
+    Si = fac.Sinv[:nbt * nbt].reshape((nbt, nbt))
+    if not _small_inverse(S, Si):
+        return False
+    # the solution of this basis: xb = -S^-1 K21 y0, z = y0 - Z xb
+    t = np.zeros(nbt)
+    for r in range(nbt):
+        for c in range(na):
+            t[r] -= K21[r, c] * ZB[c, 0]
+    zb0 = fac.zb0
+    for r in range(nbt):
         s = 0.0
-        for q in range(nbt):
-            s += B[r, 1 + q] * xb[q]
-        B[r, 0] -= s
-    # the impulses, then kappa_2 = -(b_T + dU_T) where basic
+        for c in range(nbt):
+            s += Si[r, c] * t[c]
+        zb0[r] = s
+    z0 = fac.z0
+    for r in range(na):
+        s = ZB[r, 0]
+        for c in range(nbt):
+            s -= Z[r, c] * zb0[c]
+        z0[r] = s
+    fac.rowN[:] = rowN
+    fac.rowT[:] = rowT
+    fac.kap[:] = kap
+    fac.info[0] = 1
+    return True
+
+
+@njit(**_JIT)
+def _apply_inverse(geo, fac, R):
+    """The factorised saddle system's inverse applied to the columns of R (na, m), right-hand
+    sides on the band (zero on the border): the band's part of the solution in R, the border's
+    returned (nbt, m)."""
+    na = fac.info[1]
+    nbt = fac.info[2]
+    K = geo.K
+    Lo = K[:na * na].reshape((na, na))
+    Up = K[na * na:2 * na * na].reshape((na, na))
+    envelope_solve(Lo, Up, fac.fa[:na], R)
+    m = R.shape[1]
+    K21 = fac.K21[:nbt * na].reshape((nbt, na))
+    t = np.zeros((nbt, m))
+    for r in range(nbt):
+        for c in range(na):
+            w = K21[r, c]
+            if w != 0.0:
+                for q in range(m):
+                    t[r, q] -= w * R[c, q]
+    Si = fac.Sinv[:nbt * nbt].reshape((nbt, nbt))
+    xb = np.zeros((nbt, m))
+    for r in range(nbt):
+        for c in range(nbt):
+            s = Si[r, c]
+            for q in range(m):
+                xb[r, q] += s * t[c, q]
+    ZB = fac.Z[:na * (1 + nbt)].reshape((na, 1 + nbt))
+    for r in range(na):
+        for c in range(nbt):
+            zz = ZB[r, 1 + c]
+            if zz != 0.0:
+                for q in range(m):
+                    R[r, q] -= zz * xb[c, q]
+    return xb
+
+
+@njit(**_JIT)
+def _rhs(geo, fac, rowN, rowT, na):
+    """The band's right-hand side (na, 1) of the row codes: ``-b`` on the velocity rows."""
+    nc = rowN.shape[0]
+    r = np.zeros((na, 1))
     for i in range(nc):
-        pN = B[posN[i], 0] if posN[i] >= 0 else 0.0
-        if posT[i] >= 0:
-            pT = B[posT[i], 0]
+        if rowN[i] == 1:
+            r[fac.pos[i], 0] = -geo.b[i]
+        if rowT[i] == 1:
+            r[fac.pos[i] + 1, 0] = -geo.b[nc + i]
+    return r
+
+
+@njit(**_JIT)
+def _solve_codes(geo, fac, rowN, rowT, kap):
+    """``(ok, z, zb)``: the band's (na,) and the border's (nbt,) solution of the saddle system of
+    the row codes from the factorised one, ``A = A0 + E dR`` (E the unit columns of the k rows
+    that differ, dR their change): ``A^-1 r = z0 - A0^-1 E C^-1 dR z0`` with ``z0 = A0^-1 r`` and
+    ``C = I + dR A0^-1 E`` (k, k).  ok false when more than :data:`WOODBURY_MAX_ROWS` rows differ
+    or C is singular."""
+    nc = rowN.shape[0]
+    na = fac.info[1]
+    nbt = fac.info[2]
+    cut = fac.info[3]
+    ch = np.empty(2 * nc, dtype=np.int64)
+    k = 0
+    for i in range(nc):
+        if rowN[i] != fac.rowN[i]:
+            ch[k] = 2 * i
+            k += 1
+        if rowT[i] != fac.rowT[i] or (rowT[i] == 2 and kap[i] != fac.kap[i]):
+            ch[k] = 2 * i + 1
+            k += 1
+    if k > WOODBURY_MAX_ROWS:
+        return False, np.empty(0), np.empty(0)
+    if k == 0:
+        return True, fac.z0[:na].copy(), fac.zb0[:nbt].copy()
+    R = np.zeros((na, 1 + k))
+    r1 = _rhs(geo, fac, rowN, rowT, na)
+    for r in range(na):
+        R[r, 0] = r1[r, 0]
+    dR = np.zeros((k, na + nbt))
+    nd = geo.GN.shape[1]
+    ci = np.empty(8 + nd, dtype=np.int64)
+    cv = np.empty(8 + nd)
+    for j in range(k):
+        i = ch[j] // 2
+        s_ = ch[j] % 2
+        R[fac.pos[i] + s_, 1 + j] = 1.0
+        hv = geo.hvN if s_ == 0 else geo.hvT
+        G = geo.GN if s_ == 0 else geo.GT
+        o = fac.bpos[geo.kb[i]]
+        n_ = _point_row(ci, cv, na, s_, rowN[i] if s_ == 0 else rowT[i], kap[i], fac.pos[i], geo.hiN, hv, G, i, cut,
+                        fac.pos_node, o)
+        for e_ in range(n_):
+            dR[j, ci[e_]] += cv[e_]
+        n_ = _point_row(ci, cv, na, s_, fac.rowN[i] if s_ == 0 else fac.rowT[i], fac.kap[i], fac.pos[i], geo.hiN, hv,
+                        G, i, cut, fac.pos_node, o)
+        for e_ in range(n_):
+            dR[j, ci[e_]] -= cv[e_]
+    xb = _apply_inverse(geo, fac, R)
+    # C = I + dR A0^-1 E, and dR z0
+    C = np.eye(k)
+    g = np.zeros(k)
+    for j in range(k):
+        for q in range(k + 1):
+            s = 0.0
+            for c in range(na):
+                s += dR[j, c] * R[c, q]
+            for c in range(nbt):
+                s += dR[j, na + c] * xb[c, q]
+            if q == 0:
+                g[j] = s
+            else:
+                C[j, q - 1] += s
+    try:
+        w = np.linalg.solve(C, g)
+    except Exception:
+        return False, np.empty(0), np.empty(0)
+    z = R[:, 0].copy()
+    zb = xb[:, 0].copy()
+    for q in range(k):
+        for c in range(na):
+            z[c] -= R[c, 1 + q] * w[q]
+        for c in range(nbt):
+            zb[c] -= xb[c, 1 + q] * w[q]
+    return True, z, zb
+
+
+@njit(**_JIT)
+def saddle_basis_solve(basis, geo):
+    """x (unscaled) of the basis system ``A_FF x_F = -b_F`` of the Moreau-Jean LCP, through the
+    saddle-point system of the module notes.
+
+    Per point i (basis over ``[P_N, P_H01, kappa_2]``; a basic kappa_2 with a non-basic P_H01 is
+    not a repaired basis: not solved here) two unknowns P_N, P_T and two rows
+    (:func:`_row_codes`): P_N and P_H01 basic, kappa_2 not (stick): U_N = U_T = 0 (in the LCP's
+    rows, ``b + D P = 0``); P_N basic otherwise: U_N = 0 and P_T = kap P_N with kap = -mu
+    (P_H01 = 0) or +mu (kappa_2 basic: P_H01 = 2 mu P_N); P_N not basic: P_N = 0 and U_T = 0
+    (P_H01 basic, kappa_2 not) or P_T = 0.  kappa_2, where basic, is ``-(b_T + (D P)_T)``.
+
+    The first basis of a step is factorised (:func:`_factorise`, kept in ``geo.fac``); a later
+    basis whose rows differ from it in at most :data:`WOODBURY_MAX_ROWS` rows is solved from that
+    factor by the Sherman-Morrison-Woodbury formula (:func:`_solve_codes`: one solve with the
+    factor for the new right-hand side and one per changed row), else factorised anew.  Returns
+    ``(ok, x, y)``: x unscaled, y the scaled ``As x_s + bs`` of :func:`saddle_matvec`; ok false: a
+    zero pivot, or the basis rows' residual above ``tol`` (the scale of the warm start's check)
+    also from a fresh factor: use the dense solve."""
+    mu = geo.mu
+    fac = geo.fac
+    nc = mu.shape[0]
+    size = 3 * nc
+    x = np.zeros(size)
+    ok, rowN, rowT, kap = _row_codes(basis, mu, nc)
+    if not ok:
+        return False, x, x
+    fresh = False
+    done, z, zb = False, np.empty(0), np.empty(0)
+    if fac.info[0] == 1:
+        done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)
+    if not done:
+        fac.info[0] = 0
+        if not _factorise(geo, fac, rowN, rowT, kap):
+            return False, x, x
+        fresh = True
+        done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)
+        if not done:
+            return False, x, x
+    ok, y = _extract_check(basis, geo, fac, rowN, rowT, kap, z, zb, x)
+    if not ok and not fresh:  # round-off of the update: once more from a fresh factor
+        fac.info[0] = 0
+        if not _factorise(geo, fac, rowN, rowT, kap):
+            return False, x, x
+        done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)
+        if not done:
+            return False, x, x
+        x[:] = 0.0
+        ok, y = _extract_check(basis, geo, fac, rowN, rowT, kap, z, zb, x)
+    return ok, x, y
+
+
+@njit(**_JIT)
+def _extract_check(basis, geo, fac, rowN, rowT, kap, z, zb, x):
+    """The LCP's unknowns ``x`` (unscaled, written in place) from the saddle system's solution
+    (``z`` the band, ``zb`` the border), and the check of :func:`saddle_basis_solve`: ``(ok,
+    y)``."""
+    mu = geo.mu
+    nc = mu.shape[0]
+    size = 3 * nc
+    cut = fac.info[3]
+    pos = fac.pos
+    b = geo.b
+    hiT = geo.hiT
+    hvT = geo.hvT
+    GT = geo.GT
+    nd = GT.shape[1]
+    for i in range(nc):
+        pN = z[pos[i]] if rowN[i] == 1 else 0.0
+        if rowT[i] == 1:
+            pT = z[pos[i] + 1]
         else:
             pT = kap[i] * pN
         x[i] = pN
@@ -349,29 +656,29 @@ def saddle_basis_solve(basis, geo):
             dU = 0.0
             for j in range(8):
                 g = hiT[i, j]
-                dvg = xb[g % 4] if g // 4 == cut else B[pos_node[g // 4] + g % 4, 0]
+                dvg = zb[g % 4] if g // 4 == cut else z[fac.pos_node[g // 4] + g % 4]
                 dU += hvT[i, j] * dvg
-            o = bpos[kb[i]]
+            o = fac.bpos[geo.kb[i]]
             if o >= 0:
                 for d in range(nd):
-                    dU += GT[i, d] * xb[o + d]
+                    dU += GT[i, d] * zb[o + d]
             x[2 * nc + i] = -(b[nc + i] + dU)
-    # the check: the basis rows of A x + b (through W's factor) vanish
+    dsc = geo.dsc
     xs = x / dsc
     for r in range(size):
         if not np.isfinite(xs[r]):
-            return False, x, x
+            return False, xs
     y = saddle_matvec(geo, xs)
     sx = 1.0
     mb = 0.0
     for r in range(size):
         sx = max(sx, abs(xs[r]))
-        mb = max(mb, abs(bs[r]))
-    scale = 1.0 + mb + maxabs_A * sx
+        mb = max(mb, abs(geo.bs[r]))
+    scale = 1.0 + mb + geo.maxabs_A * sx
     for r in range(size):
-        if basis[r] and abs(y[r]) > tol * scale:
-            return False, x, x
-    return True, x, y
+        if basis[r] and abs(y[r]) > geo.tol * scale:
+            return False, y
+    return True, y
 
 
 @njit(**_JIT)
