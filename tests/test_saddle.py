@@ -170,10 +170,10 @@ _KINDS = [(1, 1, 0), (1, 0, 0), (1, 1, 1), (0, 1, 0), (0, 0, 0)]
 
 @pytest.mark.parametrize("example, n_el, t_run", CASES)
 def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
-    """After the first basis of a step is factorised, bases that differ from it in a few points
-    are solved by the Woodbury update of that factor (it is kept: the stored row codes stay the
-    first basis's), with the dense solution's accuracy and that of a fresh factorisation; a basis
-    that differs in more rows than WOODBURY_MAX_ROWS is factorised anew."""
+    """After the first basis of a step is factorised, bases that differ from it in 1-4 points (up
+    to 8 rows) are solved by the Woodbury update of that factor (it is kept: the stored row codes
+    stay the first basis's), with the dense solution's accuracy and that of a fresh
+    factorisation; a basis that differs in more rows than WOODBURY_MAX_ROWS is factorised anew."""
     rng = np.random.default_rng(11)
     prob, geo, nc, Phi, A = _geometry(example, n_el, t_run, rng)
     b = prob.b
@@ -184,7 +184,7 @@ def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
     codes = (fac.rowN.copy(), fac.rowT.copy())
     for _ in range(30):
         basis = base.copy()
-        for i in rng.choice(nc, rng.integers(1, 4), replace=False):
+        for i in rng.choice(nc, rng.integers(1, 5), replace=False):
             basis[i], basis[nc + i], basis[2 * nc + i] = _KINDS[rng.integers(len(_KINDS))]
         F = np.flatnonzero(basis)
         ref = np.zeros(3 * nc)
@@ -204,13 +204,16 @@ def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
     ok, _x, _y = saddle_basis_solve(base, geo)
     assert ok and np.all(fac.rowT == 1)
     far = base.copy()
-    far[nc:nc + WOODBURY_MAX_ROWS + 1] = False  # that many points slide: their T rows change
+    n_open = WOODBURY_MAX_ROWS // 2 + 1  # that many points open: both their rows change
+    assert n_open < nc
+    far[:n_open] = False
+    far[nc:nc + n_open] = False
     ok, xu, _y = saddle_basis_solve(far, geo)
     F = np.flatnonzero(far)
     ref = np.zeros(3 * nc)
     ref[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
     assert ok and np.abs(xu - ref).max() <= 1e-7 * max(1.0, np.abs(ref).max())
-    assert np.count_nonzero(fac.rowT == 2) == WOODBURY_MAX_ROWS + 1
+    assert np.count_nonzero(fac.rowN == 0) == n_open
 
 
 def test_saddle_solve_rejects_unrepaired_basis():

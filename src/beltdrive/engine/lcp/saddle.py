@@ -528,10 +528,11 @@ def _solve_codes(geo, fac, rowN, rowT, kap):
     r1 = _rhs(geo, fac, rowN, rowT, na)
     for r in range(na):
         R[r, 0] = r1[r, 0]
-    dR = np.zeros((k, na + nbt))
     nd = geo.GN.shape[1]
-    ci = np.empty(8 + nd, dtype=np.int64)
-    cv = np.empty(8 + nd)
+    ne = 8 + nd
+    dci = np.empty((k, 2 * ne), dtype=np.int64)  # the changed rows, new minus old, sparse
+    dcv = np.empty((k, 2 * ne))
+    dn = np.empty(k, dtype=np.int64)
     for j in range(k):
         i = ch[j] // 2
         s_ = ch[j] % 2
@@ -539,14 +540,13 @@ def _solve_codes(geo, fac, rowN, rowT, kap):
         hv = geo.hvN if s_ == 0 else geo.hvT
         G = geo.GN if s_ == 0 else geo.GT
         o = fac.bpos[geo.kb[i]]
-        n_ = _point_row(ci, cv, na, s_, rowN[i] if s_ == 0 else rowT[i], kap[i], fac.pos[i], geo.hiN, hv, G, i, cut,
-                        fac.pos_node, o)
-        for e_ in range(n_):
-            dR[j, ci[e_]] += cv[e_]
-        n_ = _point_row(ci, cv, na, s_, fac.rowN[i] if s_ == 0 else fac.rowT[i], fac.kap[i], fac.pos[i], geo.hiN, hv,
-                        G, i, cut, fac.pos_node, o)
-        for e_ in range(n_):
-            dR[j, ci[e_]] -= cv[e_]
+        n1 = _point_row(dci[j], dcv[j], na, s_, rowN[i] if s_ == 0 else rowT[i], kap[i], fac.pos[i], geo.hiN, hv, G, i,
+                        cut, fac.pos_node, o)
+        n2 = _point_row(dci[j, n1:], dcv[j, n1:], na, s_, fac.rowN[i] if s_ == 0 else fac.rowT[i], fac.kap[i],
+                        fac.pos[i], geo.hiN, hv, G, i, cut, fac.pos_node, o)
+        for e_ in range(n1, n1 + n2):
+            dcv[j, e_] = -dcv[j, e_]
+        dn[j] = n1 + n2
     xb = _apply_inverse(geo, fac, R)
     # C = I + dR A0^-1 E, and dR z0
     C = np.eye(k)
@@ -554,10 +554,9 @@ def _solve_codes(geo, fac, rowN, rowT, kap):
     for j in range(k):
         for q in range(k + 1):
             s = 0.0
-            for c in range(na):
-                s += dR[j, c] * R[c, q]
-            for c in range(nbt):
-                s += dR[j, na + c] * xb[c, q]
+            for e_ in range(dn[j]):
+                c = dci[j, e_]
+                s += dcv[j, e_] * (R[c, q] if c < na else xb[c - na, q])
             if q == 0:
                 g[j] = s
             else:
