@@ -48,7 +48,8 @@ from numba import njit
 from ..constants import JIT
 from ..tangent import envelope_lu, envelope_solve, envelope_solve_sorted
 
-__all__ = ["SaddleGeometry", "SaddleFactor", "saddle_factor_buffers", "saddle_basis_solve", "saddle_matvec", "saddle_dense_block", "belt_delassus",
+__all__ = ["SaddleGeometry", "SaddleFactor", "saddle_factor_buffers", "saddle_basis_solve", "saddle_matvec",
+           "saddle_dense_block", "belt_delassus",
            "approximate_scaling"]
 
 _JIT = JIT
@@ -259,6 +260,8 @@ def _factorise(geo, fac, rowN, rowT, kap):
     nn = nq // 4
     nd = GN.shape[1]
     nbody = Phi.shape[0]
+    # the cut: a node c that no point's element touches (else node 0); its 4 dofs join the
+    # border, the other nodes form a path c + 1, ..., c - 1 (W banded along it, no closure)
     touched = np.zeros(nn, dtype=np.bool_)
     for i in range(nc):
         touched[conn[elem[i], 0]] = True
@@ -268,10 +271,11 @@ def _factorise(geo, fac, rowN, rowT, kap):
         if not touched[k]:
             cut = k
             break
-    rank = np.empty(nn, dtype=np.int64)
+    rank = np.empty(nn, dtype=np.int64)  # position of a node along the path (-1: the cut)
     for k in range(nn):
         rank[k] = (k - cut - 1) % nn
     rank[cut] = -1
+    # each point's two slots after the later (along the path) of its element's nodes in the band
     bucket = np.empty(nc, dtype=np.int64)
     cnt = np.zeros(nn, dtype=np.int64)
     for i in range(nc):
@@ -304,6 +308,8 @@ def _factorise(geo, fac, rowN, rowT, kap):
             for f in range(nd):
                 if Phi[bb, d, f] != 0.0:
                     movable[bb] = True
+    # the border: the cut's 4 dofs, then the coordinates of the bodies that carry points and have
+    # a free coordinate (a body whose coordinates are all prescribed does not move: du = 0)
     bpos = fac.bpos
     bpos[:] = -1
     nbt = 4
@@ -314,9 +320,10 @@ def _factorise(geo, fac, rowN, rowT, kap):
     fac.info[1] = na
     fac.info[2] = nbt
     fac.info[3] = cut
-    Lo = K[:na * na].reshape((na, na))
+    Lo = K[:na * na].reshape((na, na))  # the factor's triangles, in the buffer's first 2 na^2 values
     Up = K[na * na:2 * na * na].reshape((na, na))
     fa = fac.fa[:na]
+    # the band's envelope: a node's rows from the first dof of its neighbours along the path
     nfirst = pos_node.copy()
     for e in range(conn.shape[0]):
         ka = conn[e, 0]
@@ -402,8 +409,8 @@ def _factorise(geo, fac, rowN, rowT, kap):
                     K21[o + d, r] = -sf
             # the row
             code = rowN[i] if s_ == 0 else rowT[i]
-            n_ = _point_row(ci, cv, na, s_, code, kap[i], pos[i], hiN, hvN if s_ == 0 else hvT, GN if s_ == 0 else GT, i,
-                            cut, pos_node, o)
+            n_ = _point_row(ci, cv, na, s_, code, kap[i], pos[i], hiN, hvN if s_ == 0 else hvT,
+                            GN if s_ == 0 else GT, i, cut, pos_node, o)
             for e_ in range(n_):
                 c = ci[e_]
                 if c < na:
