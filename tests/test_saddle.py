@@ -194,11 +194,15 @@ def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
         assert ok and np.abs(xu - ref).max() <= 1e-7 * scale
         np.testing.assert_allclose(ys, prob.dsc * (A @ xu + b), rtol=0, atol=1e-7 * np.abs(ys).max())
         assert np.array_equal(fac.rowN, codes[0]) and np.array_equal(fac.rowT, codes[1])  # updated, not refactorised
-    # the same basis from a fresh factor: the update agrees to round-off
+    # one point sliding: by the update, then from a fresh factor; they agree to round-off
+    basis = base.copy()
+    basis[nc] = False
+    ok, xu, _y = saddle_basis_solve(basis, geo)
+    assert ok and fac.rowT[0] == 1  # updated
     fac.info[0] = 0
     ok, xf, _y = saddle_basis_solve(basis, geo)
-    assert ok and np.abs(xf - xu).max() <= 1e-10 * scale
-    assert not np.array_equal(fac.rowN, codes[0]) or not np.array_equal(fac.rowT, codes[1])
+    assert ok and fac.rowT[0] == 2  # factorised
+    assert np.abs(xf - xu).max() <= 1e-10 * max(1.0, np.abs(xf).max())
     # many changed rows: factorised anew
     fac.info[0] = 0
     ok, _x, _y = saddle_basis_solve(base, geo)

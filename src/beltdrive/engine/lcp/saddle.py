@@ -424,32 +424,15 @@ def _factorise(geo, fac, rowN, rowT, kap):
         ZB[r, 0] = r0[r, 0]
     envelope_solve(Lo, Up, fa, ZB)
     S = K22.copy()
-    for r in range(nbt):
-        for c in range(na):
-            w = K21[r, c]
-            if w != 0.0:
-                for q in range(nbt):
-                    S[r, q] -= w * Z[c, q]
+    _subtract_product(S, K21, Z)
     Si = fac.Sinv[:nbt * nbt].reshape((nbt, nbt))
     if not _small_inverse(S, Si):
         return False
-    # the solution of this basis: xb = -S^-1 K21 y0, z = y0 - Z xb
-    t = np.zeros(nbt)
-    for r in range(nbt):
-        for c in range(na):
-            t[r] -= K21[r, c] * ZB[c, 0]
-    zb0 = fac.zb0
-    for r in range(nbt):
-        s = 0.0
-        for c in range(nbt):
-            s += Si[r, c] * t[c]
-        zb0[r] = s
-    z0 = fac.z0
-    for r in range(na):
-        s = ZB[r, 0]
-        for c in range(nbt):
-            s -= Z[r, c] * zb0[c]
-        z0[r] = s
+    # the solution of this basis from its band solution (the first column)
+    Y = ZB[:, :1].copy()
+    xb = _border_solve(fac, Y)
+    fac.z0[:na] = Y[:, 0]
+    fac.zb0[:nbt] = xb[:, 0]
     fac.rowN[:] = rowN
     fac.rowT[:] = rowT
     fac.kap[:] = kap
@@ -458,25 +441,27 @@ def _factorise(geo, fac, rowN, rowT, kap):
 
 
 @njit(**_JIT)
-def _apply_inverse(geo, fac, R):
-    """The factorised saddle system's inverse applied to the columns of R (na, m), right-hand
-    sides on the band (zero on the border): the band's part of the solution in R, the border's
-    returned (nbt, m)."""
+def _subtract_product(out, A, X):
+    """``out -= A X`` (A (n, na), X (na, m)), skipping A's zeros (the border rows K21 are mostly
+    zero)."""
+    for r in range(A.shape[0]):
+        for c in range(A.shape[1]):
+            w = A[r, c]
+            if w != 0.0:
+                for q in range(X.shape[1]):
+                    out[r, q] -= w * X[c, q]
+
+
+@njit(**_JIT)
+def _border_solve(fac, Y):
+    """The border of the factorised saddle system from band solutions Y (na, m) of right-hand
+    sides zero on the border: ``xb = -S^-1 K21 Y`` returned (nbt, m), and ``Y - Z xb`` in Y (the
+    band's part of the solution; Z the band's inverse applied to the border columns)."""
     na = fac.info[1]
     nbt = fac.info[2]
-    K = geo.K
-    Lo = K[:na * na].reshape((na, na))
-    Up = K[na * na:2 * na * na].reshape((na, na))
-    envelope_solve(Lo, Up, fac.fa[:na], R)
-    m = R.shape[1]
-    K21 = fac.K21[:nbt * na].reshape((nbt, na))
+    m = Y.shape[1]
     t = np.zeros((nbt, m))
-    for r in range(nbt):
-        for c in range(na):
-            w = K21[r, c]
-            if w != 0.0:
-                for q in range(m):
-                    t[r, q] -= w * R[c, q]
+    _subtract_product(t, fac.K21[:nbt * na].reshape((nbt, na)), Y)
     Si = fac.Sinv[:nbt * nbt].reshape((nbt, nbt))
     xb = np.zeros((nbt, m))
     for r in range(nbt):
@@ -490,8 +475,21 @@ def _apply_inverse(geo, fac, R):
             zz = ZB[r, 1 + c]
             if zz != 0.0:
                 for q in range(m):
-                    R[r, q] -= zz * xb[c, q]
+                    Y[r, q] -= zz * xb[c, q]
     return xb
+
+
+@njit(**_JIT)
+def _apply_inverse(geo, fac, R):
+    """The factorised saddle system's inverse applied to the columns of R (na, m), right-hand
+    sides on the band (zero on the border): the band's part of the solution in R, the border's
+    returned (nbt, m)."""
+    na = fac.info[1]
+    K = geo.K
+    Lo = K[:na * na].reshape((na, na))
+    Up = K[na * na:2 * na * na].reshape((na, na))
+    envelope_solve(Lo, Up, fac.fa[:na], R)
+    return _border_solve(fac, R)
 
 
 @njit(**_JIT)
