@@ -206,7 +206,9 @@ def _point_row(ci, cv, na, s_, code, kap, pos_i, hi, hv, G, i, cut, pos_node, o)
 @njit(**_JIT)
 def _small_inverse(S, out):
     """``out = S^-1`` by Gauss-Jordan elimination with partial pivoting (S (n, n), n the border's
-    size, a few to a few tens; overwritten); False when S is singular."""
+    size, a few to a few tens; overwritten); False when S is singular.  Written out because
+    ``np.linalg.inv`` costs more in its call (copies, workspace, checks) than the inversion at
+    these sizes: 17 us less per factorisation on the paper's drive (n = 5)."""
     n = S.shape[0]
     out[:, :] = 0.0
     for i in range(n):
@@ -419,9 +421,7 @@ def _factorise(geo, fac, rowN, rowT, kap):
                     Z[r, c - na] += cv[e_]
     if not envelope_lu(Lo, Up, fa):
         return False
-    r0 = _rhs(geo, fac, rowN, rowT, na)
-    for r in range(na):
-        ZB[r, 0] = r0[r, 0]
+    _rhs_into(ZB[:, 0], geo, fac, rowN, rowT)
     envelope_solve(Lo, Up, fa, ZB)
     S = K22.copy()
     _subtract_product(S, K21, Z)
@@ -493,16 +493,15 @@ def _apply_inverse(geo, fac, R):
 
 
 @njit(**_JIT)
-def _rhs(geo, fac, rowN, rowT, na):
-    """The band's right-hand side (na, 1) of the row codes: ``-b`` on the velocity rows."""
+def _rhs_into(out, geo, fac, rowN, rowT):
+    """The band's right-hand side of the row codes into ``out`` (na,), zero before: ``-b`` on the
+    velocity rows."""
     nc = rowN.shape[0]
-    r = np.zeros((na, 1))
     for i in range(nc):
         if rowN[i] == 1:
-            r[fac.pos[i], 0] = -geo.b[i]
+            out[fac.pos[i]] = -geo.b[i]
         if rowT[i] == 1:
-            r[fac.pos[i] + 1, 0] = -geo.b[nc + i]
-    return r
+            out[fac.pos[i] + 1] = -geo.b[nc + i]
 
 
 @njit(**_JIT)
@@ -530,9 +529,7 @@ def _solve_codes(geo, fac, rowN, rowT, kap):
     if k == 0:
         return True, fac.z0[:na].copy(), fac.zb0[:nbt].copy()
     R = np.zeros((na, 1 + k))
-    r1 = _rhs(geo, fac, rowN, rowT, na)
-    for r in range(na):
-        R[r, 0] = r1[r, 0]
+    _rhs_into(R[:, 0], geo, fac, rowN, rowT)
     nd = geo.GN.shape[1]
     ne = 8 + nd
     dci = np.empty((k, 2 * ne), dtype=np.int64)  # the changed rows, new minus old, sparse
@@ -607,28 +604,20 @@ def saddle_basis_solve(basis, geo):
     ok, rowN, rowT, kap = _row_codes(basis, mu, nc)
     if not ok:
         return False, x, x
-    fresh = False
-    done, z, zb = False, np.empty(0), np.empty(0)
-    if fac.info[0] == 1:
+    if fac.info[0] == 1:  # the step's factor: the update over the changed rows
         done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)
+        if done:
+            ok, y = _extract_check(basis, geo, fac, rowN, rowT, kap, z, zb, x)
+            if ok:
+                return True, x, y
+            x[:] = 0.0  # round-off of the update: once more from a fresh factor
+    fac.info[0] = 0
+    if not _factorise(geo, fac, rowN, rowT, kap):
+        return False, x, x
+    done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)  # no row changed: the stored solution
     if not done:
-        fac.info[0] = 0
-        if not _factorise(geo, fac, rowN, rowT, kap):
-            return False, x, x
-        fresh = True
-        done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)
-        if not done:
-            return False, x, x
+        return False, x, x
     ok, y = _extract_check(basis, geo, fac, rowN, rowT, kap, z, zb, x)
-    if not ok and not fresh:  # round-off of the update: once more from a fresh factor
-        fac.info[0] = 0
-        if not _factorise(geo, fac, rowN, rowT, kap):
-            return False, x, x
-        done, z, zb = _solve_codes(geo, fac, rowN, rowT, kap)
-        if not done:
-            return False, x, x
-        x[:] = 0.0
-        ok, y = _extract_check(basis, geo, fac, rowN, rowT, kap, z, zb, x)
     return ok, x, y
 
 
