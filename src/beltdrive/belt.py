@@ -92,7 +92,10 @@ class BeltMesh:
 
     def nodes(self, q: np.ndarray) -> np.ndarray:
         """(n_nodes, 4) nodal coordinates of reduced state q."""
-        E = self.element_coords(q)
+        return self.nodes_of_elements(self.element_coords(q))
+
+    def nodes_of_elements(self, E: np.ndarray) -> np.ndarray:
+        """(n_nodes, 4) nodal coordinates of the element coordinates ``E`` (n, 8)."""
         out = np.empty((self.n_nodes, 4))
         out[self.conn[:, 0]] = E[:, :4]
         out[self.conn[:, 1]] = E[:, 4:]

@@ -165,12 +165,14 @@ class ElementData:
         """:meth:`strain` with the shape-function derivatives ``ds`` (G, 4) at the positions
         (``Edot`` None: the rate is not computed, None is returned for it)."""
         n = E.shape[0]
-        rp = np.einsum("ga,nak->ngk", ds, E.reshape(n, 4, 2))
-        lam2 = np.einsum("ngk,ngk->ng", rp, rp)
+        # matmul and two products instead of einsum: the same sums, a few us less per call
+        # (samples call this 2-3 times on small arrays)
+        rp = np.matmul(ds, E.reshape(n, 4, 2))  # (n, G, 2)
+        lam2 = rp[:, :, 0] * rp[:, :, 0] + rp[:, :, 1] * rp[:, :, 1]
         if Edot is None:
             return np.sqrt(lam2), 0.5 * (lam2 - 1.0), None
-        rpd = np.einsum("ga,nak->ngk", ds, Edot.reshape(n, 4, 2))
-        return np.sqrt(lam2), 0.5 * (lam2 - 1.0), np.einsum("ngk,ngk->ng", rp, rpd)
+        rpd = np.matmul(ds, Edot.reshape(n, 4, 2))
+        return np.sqrt(lam2), 0.5 * (lam2 - 1.0), rp[:, :, 0] * rpd[:, :, 0] + rp[:, :, 1] * rpd[:, :, 1]
 
     def axial_force(self, E: np.ndarray, Edot: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """True axial force (tension) [N] at positions xi of every element (n, len(xi)).
@@ -178,7 +180,12 @@ class ElementData:
         The second Piola-Kirchhoff force ``A*(E*eps + eta*eps_dot)`` (Eq. 1) times the
         stretch ``lambda = |r'|``: the force transmitted through the deformed cross-section.
         """
-        lam, eps, epsd = self.strain(E, Edot, xi)
+        return self.axial_force_with(E, Edot, _shape_dx_at(tuple(np.ravel(np.asarray(xi, dtype=float))), self.L))
+
+    def axial_force_with(self, E: np.ndarray, Edot: np.ndarray, ds: np.ndarray) -> np.ndarray:
+        """:meth:`axial_force` with the shape-function x-derivatives ``ds`` at the positions:
+        (G, 4) the same G positions on every element, or (n, G, 4) each element its own."""
+        lam, eps, epsd = self._strain_at(E, Edot, ds)
         return lam * (self.EA * eps + self.etaA * epsd)
 
     def strain_energy(self, E: np.ndarray) -> float:
@@ -187,7 +194,7 @@ class ElementData:
         the forces are)."""
         _, eps, _ = self._strain_at(E, None, self.axial_dsdx)
         axial = 0.5 * self.EA * np.sum(eps**2 * self.axial_wL)
-        bend = 0.5 * np.einsum("ni,ij,nj->", E, self.bending, E)
+        bend = 0.5 * float(np.sum((E @ self.bending) * E))
         return float(axial + bend)
 
     def dissipation(self, E: np.ndarray, Edot: np.ndarray) -> float:

@@ -24,7 +24,7 @@ __all__ = ["ENTRY_POINTS", "COMPILE_MESSAGE", "cold_kernels", "announce_if_cold"
 
 #: the kernels the compiled engine calls from Python (the others are compiled into these)
 ENTRY_POINTS = ("engine.belt.skyline_envelope", "engine.belt.skyline_cholesky", "engine.rhs.rhs",
-                "engine.rhs.evaluate", "engine.integrate.rk4_steps")
+                "engine.rhs.evaluate", "engine.integrate.rk4_steps", "engine.output.body_record")
 
 COMPILE_MESSAGE = ("compiling kernels, first run on this machine (a few minutes; they are cached "
                    "for later runs) ...")

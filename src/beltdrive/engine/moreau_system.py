@@ -12,7 +12,7 @@ from typing import ClassVar
 import numpy as np
 
 from .belt import gather_elements
-from .bodies import body_kinematics, body_kinetic_energy
+from .bodies import body_kinetic_energy
 from .constants import SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from .contact import contact_kinematics
 from .moreau import ENERGY_TERMS, MoreauParams, moreau_params, moreau_stepper
@@ -51,7 +51,7 @@ class MoreauSystem(System):
         return con._replace(always=np.ones(con.elem.shape[0], dtype=np.bool_))
 
     def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
-        from .output import hub_loads, point_lengths, sample, wrap_angles
+        from .output import body_record, hub_loads, point_lengths, sample, wrap_angles
 
         par = self.par
         dt = float(par.acc_time[0])
@@ -64,12 +64,13 @@ class MoreauSystem(System):
         model = self.model
         y = np.ascontiguousarray(y, dtype=float)
         p, pd, qb, ub = self.split(y)
-        bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub))
+        body = body_record(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub), Q_belt)
+        bs = body[0]
         conn = model.belt.conn
         E = gather_elements(p, conn)
         Ed = gather_elements(pd, conn)
         # the torques and the arms' belt moments from the mean impulses, no RK4 evaluation
-        rec = sample(self, t, y, bp_xi, record_nodes, Q_belt=Q_belt, state=(bs, E, Ed))
+        rec = sample(self, t, y, bp_xi, record_nodes, Q_belt=Q_belt, state=(body, E, Ed))
         rec.update({name: float(par.energy[k]) for k, name in enumerate(ENERGY_TERMS)})
         rec["body_kinetic_energy_J"] = body_kinetic_energy(model, bs)
         if not self.has_contact:

@@ -17,15 +17,16 @@ taken is the output specification :class:`~beltdrive.engine.integrate.SaveAt`; *
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .belt import gather_elements
 from .bodies import arm_states, bearing_torques, body_kinematics, joint_torques, wheel_angles, wheel_torques
-from .constants import KIND_SPEED, STATUS_OK
+from .constants import JIT, KIND_SPEED, STATUS_OK
 from .rhs import evaluate
 from .system import System
 
-__all__ = ["RECORD_VARIABLES", "ENERGY_VARIABLES", "record_layout", "sample", "span_tensions", "contact_summary", "point_lengths",
-           "wrap_angles"]
+__all__ = ["RECORD_VARIABLES", "ENERGY_VARIABLES", "record_layout", "body_record", "sample", "span_tensions",
+           "contact_summary", "point_lengths", "wrap_angles"]
 
 #: recorded variables: name -> (dims, units, long name)
 RECORD_VARIABLES = {
@@ -90,8 +91,11 @@ ARM_VARIABLES = {
 
 def _tensioners(system: System) -> list[str]:
     """The names of the pulleys on tensioner arms (none for the oracle's view)."""
-    bodies = getattr(system.model, "bodies", None)
-    return [] if bodies is None else [system.names[k] for k in np.flatnonzero(bodies.arm >= 0)]
+    def names():
+        bodies = getattr(system.model, "bodies", None)
+        return [] if bodies is None else [system.names[k] for k in np.flatnonzero(bodies.arm >= 0)]
+
+    return _cached(system, "_tensioner_names", names)
 
 
 def record_layout(system: System) -> dict:
@@ -116,38 +120,40 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
     integrator has it (Moreau-Jean: the mean of its impulses over the output interval); the state
     is then not evaluated (no contact LCP), and of the contact quantities only the span tensions
     are recorded here (the integrator records its own forces and gaps); ``state``: its
-    ``(bodies' kinematics, E, E')`` at (t, y) when the caller has them."""
+    ``(body, E, E')`` at (t, y) when the caller has them, ``body`` the :func:`body_record` of
+    (t, y, Q_belt)."""
     y = np.ascontiguousarray(y, dtype=float)
     model = system.model
     p, pd, qb, ub = system.split(y)
     if state is None:
-        bs = None
+        body = None
         E = gather_elements(p, model.belt.conn)
         Ed = gather_elements(pd, model.belt.conn)
     else:
-        bs, E, Ed = state
+        body, E, Ed = state
     if Q_belt is None:
         ev = evaluate(model, system.data.probe(), float(t), y)
-        bs = ev.bodies
         Q_belt = ev.Q_belt
     else:
         ev = None
-        if bs is None:
-            bs = body_kinematics(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub))
+    if body is None:
+        body = body_record(model, float(t), np.ascontiguousarray(qb), np.ascontiguousarray(ub),
+                           np.ascontiguousarray(Q_belt, dtype=float))
+    bs, theta, joint, belt, bearing = body
     element = system.element
     rec = {
-        "theta_rad": wheel_angles(model, qb),
+        "theta_rad": theta,
         "omega_rad_s": bs.w.copy(),
-        "drive_torque_Nm": joint_torques(model, qb, bs, Q_belt),
-        "belt_torque_Nm": wheel_torques(model, Q_belt),
-        "bearing_torque_Nm": bearing_torques(model, bs),
+        "drive_torque_Nm": joint,
+        "belt_torque_Nm": belt,
+        "bearing_torque_Nm": bearing,
         "axial_force_N": element.axial_force(E, Ed, bp_xi).ravel(),
         "kinetic_energy_J": system.mesh.kinetic_energy(pd),
         # the mesh's strain energy of p, from its element coordinates E (the same numbers)
         "strain_energy_J": element.strain_energy(E),
     }
     if record_nodes:
-        rec["nodes"] = system.mesh.nodes(p)
+        rec["nodes"] = system.mesh.nodes_of_elements(E)  # E: the mesh's element coordinates of p (nodal)
     if _tensioners(system):
         arm = arm_states(model, qb, bs.u)
         bodies = model.bodies
@@ -161,6 +167,17 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
             rec["span_tension_N"] = span_tensions(system, E, Ed, bs.c, system.centres0)
         rec["slip_ratio"] = slip_ratios(system, bs.w)
     return rec
+
+
+@njit(**JIT)
+def body_record(model, t, qb, ub, Q_belt):
+    """The bodies' part of a sample in one compiled call: their kinematics at (t, qb, ub)
+    (:func:`~beltdrive.engine.bodies.body_kinematics`), the wheel angles [rad], the joint torques,
+    the belt's torques from its generalised force ``Q_belt`` and the bearing torques [N m].  One
+    call instead of five, because each call from Python unboxes the whole model (~20 us)."""
+    bs = body_kinematics(model, t, qb, ub)
+    return (bs, wheel_angles(model, qb), joint_torques(model, qb, bs, Q_belt), wheel_torques(model, Q_belt),
+            bearing_torques(model, bs))
 
 
 def _contact_record(system: System, E, Ed, ev, c_now, c_0) -> dict:
@@ -227,7 +244,7 @@ def point_lengths(system: System, E, active) -> np.ndarray:
     length = np.full(pts.n, np.nan)
     length[act[order]] = trib
     ds = np.einsum("pa,pak->pk", pts.dS4, E[pts.elem].reshape(-1, 4, 2))
-    return length * np.linalg.norm(ds, axis=1)  # deformed length: times the local stretch
+    return length * np.sqrt(ds[:, 0] * ds[:, 0] + ds[:, 1] * ds[:, 1])  # deformed length: times the local stretch
 
 
 def hub_loads(system: System, kin, lN, lT) -> dict:
@@ -237,7 +254,8 @@ def hub_loads(system: System, kin, lN, lT) -> dict:
     F = np.zeros((npul, 2))
     if len(kin.idx):
         f = kin.m * lN[kin.idx, None] + kin.t * lT[kin.idx, None]
-        np.add.at(F, kin.pulley, -f)
+        F[:, 0] = -np.bincount(kin.pulley, weights=f[:, 0], minlength=npul)
+        F[:, 1] = -np.bincount(kin.pulley, weights=f[:, 1], minlength=npul)
     return {"hub_load_N": np.hypot(F[:, 0], F[:, 1]), "hub_load_x_N": F[:, 0], "hub_load_y_N": F[:, 1]}
 
 
@@ -255,10 +273,18 @@ def slip_ratios(system: System, omega) -> np.ndarray:
     return out
 
 
-def wrap_angles(system: System, kin) -> np.ndarray:
-    """Angle of each contact point on its pulley, measured from the belt's arrival point of the
-    initial wrap, in the running direction (counterclockwise).  Points before the arrival point
-    (or after the exit by more than half the free angle) get negative angles."""
+def _cached(system, key: str, make):
+    """``make()``, computed once per system object and kept in its ``__dict__`` (what the samples
+    derive from the drive's path: constant for a system; also for the oracle's systems)."""
+    d = system.__dict__
+    if key not in d:
+        d[key] = make()
+    return d[key]
+
+
+def _wrap_reference(system: System) -> tuple[np.ndarray, np.ndarray]:
+    """Per pulley the angle of the belt's arrival point of the initial wrap and the wrap angle
+    [rad] (0 and 2 pi where the belt does not wrap it)."""
     npul = len(system.names)
     start = np.zeros(npul)
     wrap = np.full(npul, 2 * np.pi)
@@ -266,6 +292,14 @@ def wrap_angles(system: System, kin) -> np.ndarray:
         if a.pulley >= 0:
             start[system.route[a.pulley]] = a.angle_start
             wrap[system.route[a.pulley]] = a.wrap
+    return start, wrap
+
+
+def wrap_angles(system: System, kin) -> np.ndarray:
+    """Angle of each contact point on its pulley, measured from the belt's arrival point of the
+    initial wrap, in the running direction (counterclockwise).  Points before the arrival point
+    (or after the exit by more than half the free angle) get negative angles."""
+    start, wrap = _cached(system, "_wrap_reference", lambda: _wrap_reference(system))
     side = system.model.pulleys.side[kin.pulley]  # back wraps run clockwise
     phi = np.arctan2(kin.m[:, 1], kin.m[:, 0])
     ang = (side * (phi - start[kin.pulley])) % (2 * np.pi)
@@ -277,21 +311,26 @@ def span_tensions(system: System, E, Ed, c_now, c_0) -> np.ndarray:
     """Axial force at the belt point nearest the middle of each free span [N]: the midpoint of
     the span's initial tangent line, shifted with the wheel centres (``c_now`` against the initial
     ``c_0``, (np, 2); eccentric pulleys move it)."""
+    if not system.path.spans:
+        return np.zeros(0)
     pts = system.points
+    a, b, mid0 = _cached(system, "_span_reference", lambda: _span_reference(system))
+    r = np.einsum("pa,pak->pk", pts.S4, E[pts.elem].reshape(-1, 4, 2))
+    mid = mid0 + 0.5 * ((c_now[a] - c_0[a]) + (c_now[b] - c_0[b]))
+    near = np.argmin(np.sum((r[None, :, :] - mid[:, None, :]) ** 2, axis=2), axis=1)
+    j = pts.elem[near]
+    return system.element.axial_force_with(E[j], Ed[j], pts.dS4[near][:, None, :])[:, 0]
+
+
+def _span_reference(system: System) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per free span the pulleys it runs from and to and the midpoint of its initial tangent line
+    (ns, 2) [m]."""
     route = system.route
     spans = system.path.spans
-    if not spans:
-        return np.zeros(0)
-    r = np.einsum("pa,pak->pk", pts.S4, E[pts.elem].reshape(-1, 4, 2))
-    near = np.empty(len(spans), dtype=np.int64)
-    for s_i, span in enumerate(spans):
-        a, b = route[span.from_pulley], route[span.to_pulley]
-        mid = 0.5 * (span.start + span.end) + 0.5 * ((c_now[a] - c_0[a]) + (c_now[b] - c_0[b]))
-        near[s_i] = int(np.argmin(np.sum((r - mid) ** 2, axis=1)))
-    j = pts.elem[near]
-    # every span's element at every chosen position, of which each span takes its own
-    F = system.element.axial_force(E[j], Ed[j], pts.xi[near])
-    return F[np.arange(len(spans)), np.arange(len(spans))].copy()
+    a = np.array([route[s.from_pulley] for s in spans], dtype=np.int64)
+    b = np.array([route[s.to_pulley] for s in spans], dtype=np.int64)
+    mid0 = np.array([0.5 * (s.start + s.end) for s in spans], dtype=float).reshape(len(spans), 2)
+    return a, b, mid0
 
 
 def pulley_means(system: System, rec, window) -> dict:
