@@ -19,6 +19,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 __all__ = [
     "shape",
@@ -100,6 +101,41 @@ def gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
     return 0.5 * (x + 1.0), 0.5 * w
 
 
+@njit(cache=True, nogil=True)
+def _strain_kernel(E, Ed, ds, rate):
+    """Stretch ``lambda = |r'|``, Lagrangian strain ``eps = (|r'|^2 - 1) / 2`` and (``rate``) its
+    rate ``r' . r'_dot`` of every element at G positions, each (n, G): ``r' = sum_a ds_ga r_a``
+    over the element's 4 nodal vectors of ``E`` (n, 8) (``Ed`` its rates); ``ds`` (1, G, 4) the
+    shape-function x-derivatives at the same positions on every element, or (n, G, 4) each
+    element its own.  Compiled: the samples call it on small arrays, where NumPy's per-call cost
+    is most of the time."""
+    n = E.shape[0]
+    G = ds.shape[1]
+    per = ds.shape[0] > 1
+    lam = np.empty((n, G))
+    eps = np.empty((n, G))
+    epsd = np.zeros((n, G))
+    for e in range(n):
+        d = ds[e] if per else ds[0]
+        for g in range(G):
+            rx = 0.0
+            ry = 0.0
+            vx = 0.0
+            vy = 0.0
+            for a in range(4):
+                rx += d[g, a] * E[e, 2 * a]
+                ry += d[g, a] * E[e, 2 * a + 1]
+                if rate:
+                    vx += d[g, a] * Ed[e, 2 * a]
+                    vy += d[g, a] * Ed[e, 2 * a + 1]
+            l2 = rx * rx + ry * ry
+            lam[e, g] = np.sqrt(l2)
+            eps[e, g] = 0.5 * (l2 - 1.0)
+            if rate:
+                epsd[e, g] = rx * vx + ry * vy
+    return lam, eps, epsd
+
+
 @dataclass(frozen=True)
 class ElementData:
     """Constant matrices and quadrature data of one element (all elements are equal).
@@ -162,17 +198,15 @@ class ElementData:
         return self._strain_at(E, Edot, _shape_dx_at(tuple(np.ravel(np.asarray(xi, dtype=float))), self.L))
 
     def _strain_at(self, E: np.ndarray, Edot: np.ndarray | None, ds: np.ndarray):
-        """:meth:`strain` with the shape-function derivatives ``ds`` (G, 4) at the positions
-        (``Edot`` None: the rate is not computed, None is returned for it)."""
-        n = E.shape[0]
-        # matmul and two products instead of einsum: the same sums, a few us less per call
-        # (samples call this 2-3 times on small arrays)
-        rp = np.matmul(ds, E.reshape(n, 4, 2))  # (n, G, 2)
-        lam2 = rp[:, :, 0] * rp[:, :, 0] + rp[:, :, 1] * rp[:, :, 1]
-        if Edot is None:
-            return np.sqrt(lam2), 0.5 * (lam2 - 1.0), None
-        rpd = np.matmul(ds, Edot.reshape(n, 4, 2))
-        return np.sqrt(lam2), 0.5 * (lam2 - 1.0), rp[:, :, 0] * rpd[:, :, 0] + rp[:, :, 1] * rpd[:, :, 1]
+        """:meth:`strain` with the shape-function derivatives ``ds`` at the positions, (G, 4) the
+        same on every element or (n, G, 4) per element (``Edot`` None: the rate is not computed,
+        None is returned for it)."""
+        ds3 = np.ascontiguousarray(ds, dtype=float).reshape(-1, ds.shape[-2], 4)
+        E = np.ascontiguousarray(E, dtype=float)
+        rate = Edot is not None
+        Ed = np.ascontiguousarray(Edot, dtype=float) if rate else E
+        lam, eps, epsd = _strain_kernel(E, Ed, ds3, rate)
+        return lam, eps, (epsd if rate else None)
 
     def axial_force(self, E: np.ndarray, Edot: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """True axial force (tension) [N] at positions xi of every element (n, len(xi)).

@@ -227,36 +227,58 @@ def point_lengths(system: System, E, active) -> np.ndarray:
     """Length of belt each active point stands for [m] (NaN for the others): half the material
     distance to its active neighbours, times the local stretch."""
     pts = system.points
-    L_tot = system.mesh.natural_length
-    act = np.flatnonzero(active)
-    Xa = pts.X[act]
-    order = np.argsort(Xa)
-    Xs = Xa[order]
-    if len(Xs) > 1:
-        nxt = np.empty_like(Xs)  # material distance to the next active point, around the loop
-        nxt[:-1] = Xs[1:] - Xs[:-1]
-        nxt[-1] = Xs[0] - Xs[-1] + L_tot
-        trib = np.empty_like(Xs)
-        trib[1:] = 0.5 * (nxt[1:] + nxt[:-1])
-        trib[0] = 0.5 * (nxt[0] + nxt[-1])
-    else:
-        trib = np.full(len(Xs), L_tot)
-    length = np.full(pts.n, np.nan)
-    length[act[order]] = trib
-    ds = np.einsum("pa,pak->pk", pts.dS4, E[pts.elem].reshape(-1, 4, 2))
-    return length * np.sqrt(ds[:, 0] * ds[:, 0] + ds[:, 1] * ds[:, 1])  # deformed length: times the local stretch
+    return _point_lengths(pts.X, np.ascontiguousarray(active, dtype=np.bool_), float(system.mesh.natural_length),
+                          pts.dS4, pts.elem, np.ascontiguousarray(E, dtype=float))
+
+
+@njit(**JIT)
+def _point_lengths(X, active, L_tot, dS4, elem, E):
+    """:func:`point_lengths` of the points at material coordinates ``X`` [m] on a loop of natural
+    length ``L_tot`` [m], with shape-function x-derivatives ``dS4`` (P, 4) on elements ``elem``
+    of the element coordinates ``E`` (compiled: a sample calls it on small arrays)."""
+    P = X.shape[0]
+    act = np.nonzero(active)[0]
+    n = act.shape[0]
+    length = np.full(P, np.nan)
+    if n == 1:
+        length[act[0]] = L_tot
+    elif n > 1:
+        Xa = X[act]
+        order = np.argsort(Xa)
+        Xs = Xa[order]
+        loop = Xs[0] - Xs[n - 1] + L_tot  # from the last active point to the first, around the loop
+        for k in range(n):
+            nxt = Xs[k + 1] - Xs[k] if k < n - 1 else loop
+            prv = Xs[k] - Xs[k - 1] if k > 0 else loop
+            length[act[order[k]]] = 0.5 * (nxt + prv)
+    for q in range(P):  # deformed length: times the local stretch
+        e = elem[q]
+        rx = 0.0
+        ry = 0.0
+        for a in range(4):
+            rx += dS4[q, a] * E[e, 2 * a]
+            ry += dS4[q, a] * E[e, 2 * a + 1]
+        length[q] *= np.sqrt(rx * rx + ry * ry)
+    return length
 
 
 def hub_loads(system: System, kin, lN, lT) -> dict:
     """The force of the belt on every pulley [N]: minus the sum of the contact forces
     ``lambda_N m + lambda_T t`` its points exert on the belt (NaN where the LCP failed)."""
-    npul = len(system.names)
-    F = np.zeros((npul, 2))
-    if len(kin.idx):
-        f = kin.m * lN[kin.idx, None] + kin.t * lT[kin.idx, None]
-        F[:, 0] = -np.bincount(kin.pulley, weights=f[:, 0], minlength=npul)
-        F[:, 1] = -np.bincount(kin.pulley, weights=f[:, 1], minlength=npul)
+    F = _hub_forces(kin.m, kin.t, kin.pulley, np.ascontiguousarray(lN[kin.idx], dtype=float),
+                    np.ascontiguousarray(lT[kin.idx], dtype=float), len(system.names))
     return {"hub_load_N": np.hypot(F[:, 0], F[:, 1]), "hub_load_x_N": F[:, 0], "hub_load_y_N": F[:, 1]}
+
+
+@njit(**JIT)
+def _hub_forces(m, t, pulley, lN, lT, npul):
+    """Per pulley minus the sum of ``lN m + lT t`` over its points (npul, 2) [N]."""
+    F = np.zeros((npul, 2))
+    for i in range(m.shape[0]):
+        k = pulley[i]
+        F[k, 0] -= m[i, 0] * lN[i] + t[i, 0] * lT[i]
+        F[k, 1] -= m[i, 1] * lN[i] + t[i, 1] * lT[i]
+    return F
 
 
 def slip_ratios(system: System, omega) -> np.ndarray:
@@ -300,11 +322,20 @@ def wrap_angles(system: System, kin) -> np.ndarray:
     initial wrap, in the running direction (counterclockwise).  Points before the arrival point
     (or after the exit by more than half the free angle) get negative angles."""
     start, wrap = _cached(system, "_wrap_reference", lambda: _wrap_reference(system))
-    side = system.model.pulleys.side[kin.pulley]  # back wraps run clockwise
-    phi = np.arctan2(kin.m[:, 1], kin.m[:, 0])
-    ang = (side * (phi - start[kin.pulley])) % (2 * np.pi)
-    w = wrap[kin.pulley]
-    return np.where(ang > 0.5 * (w + 2 * np.pi), ang - 2 * np.pi, ang)
+    side = np.ascontiguousarray(system.model.pulleys.side, dtype=float)  # back wraps run clockwise
+    return _wrap_angles(kin.m, kin.pulley, side, start, wrap)
+
+
+@njit(**JIT)
+def _wrap_angles(m, pulley, side, start, wrap):
+    """:func:`wrap_angles` of the points with normals ``m`` (n, 2) on pulleys ``pulley``, the
+    pulleys' running sense ``side``, arrival angles ``start`` and wrap angles ``wrap`` [rad]."""
+    out = np.empty(m.shape[0])
+    for i in range(m.shape[0]):
+        k = pulley[i]
+        ang = (side[k] * (np.arctan2(m[i, 1], m[i, 0]) - start[k])) % (2 * np.pi)
+        out[i] = ang - 2 * np.pi if ang > 0.5 * (wrap[k] + 2 * np.pi) else ang
+    return out
 
 
 def span_tensions(system: System, E, Ed, c_now, c_0) -> np.ndarray:
@@ -315,11 +346,35 @@ def span_tensions(system: System, E, Ed, c_now, c_0) -> np.ndarray:
         return np.zeros(0)
     pts = system.points
     a, b, mid0 = _cached(system, "_span_reference", lambda: _span_reference(system))
-    r = np.einsum("pa,pak->pk", pts.S4, E[pts.elem].reshape(-1, 4, 2))
     mid = mid0 + 0.5 * ((c_now[a] - c_0[a]) + (c_now[b] - c_0[b]))
-    near = np.argmin(np.sum((r[None, :, :] - mid[:, None, :]) ** 2, axis=2), axis=1)
+    near = _nearest_points(pts.S4, pts.elem, np.ascontiguousarray(E, dtype=float), mid)
     j = pts.elem[near]
     return system.element.axial_force_with(E[j], Ed[j], pts.dS4[near][:, None, :])[:, 0]
+
+
+@njit(**JIT)
+def _nearest_points(S4, elem, E, mid):
+    """For each position of ``mid`` (ns, 2) [m] the index of the point (shape functions ``S4``
+    (P, 4) on elements ``elem`` of the element coordinates ``E``) nearest to it (the first of
+    equals)."""
+    ns = mid.shape[0]
+    near = np.zeros(ns, dtype=np.int64)
+    best = np.full(ns, np.inf)
+    for q in range(S4.shape[0]):
+        e = elem[q]
+        rx = 0.0
+        ry = 0.0
+        for a in range(4):
+            rx += S4[q, a] * E[e, 2 * a]
+            ry += S4[q, a] * E[e, 2 * a + 1]
+        for s_i in range(ns):
+            dx = rx - mid[s_i, 0]
+            dy = ry - mid[s_i, 1]
+            d = dx * dx + dy * dy
+            if d < best[s_i]:
+                best[s_i] = d
+                near[s_i] = q
+    return near
 
 
 def _span_reference(system: System) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
