@@ -35,8 +35,11 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
    ``--full-runs``), its steady results against the RK4 full run of the same invocation, the
    speed-up, the cost per step at the steady state, and the scaling rows (20-160 elements: cost
    per step after 0.05 s from rest, cost per simulated second at the example's step, exponent
-   fitted from 40 to 160).  ``--moreau-only`` runs this part alone (with one RK4 full run for the
-   comparison unless ``--full-runs 0``).
+   fitted from 40 to 160), and the speed-up with both full runs interleaved in
+   ``--interleaved-pieces`` alternating pieces (``benchmarks/interleaved_speedup.py``: on a machine
+   whose speed drifts within minutes, the ratio of two runs taken one after the other does not
+   measure the methods; 0 skips it).  ``--moreau-only`` runs this part alone (with one RK4 full run
+   for the comparison unless ``--full-runs 0``).
 
 Writes ``benchmarks/results.json`` and prints Markdown tables.  ``--quick`` skips the full runs
 (steady state then from a 0.4 s run) and the trajectory.
@@ -644,6 +647,17 @@ def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200, rep
                                                      [r["cpu_per_simulated_s"] for r in sel])}
 
 
+def interleaved(mj: dict, pieces: int) -> None:
+    """The speed-up with both full runs interleaved into ``mj["interleaved"]`` (none for 0)."""
+    if pieces <= 0:
+        return
+    from interleaved_speedup import measure, summary_line
+
+    log(f"RK4 and Moreau-Jean full runs interleaved in {pieces} pieces ...")
+    mj["interleaved"] = measure(pieces)
+    log("  " + summary_line(mj["interleaved"]))
+
+
 def markdown_moreau(mj: dict) -> str:
     L = ["", "Moreau-Jean (issue 10):", "", "| quantity | value |", "|---|---|"]
     fr = mj.get("full_run")
@@ -663,6 +677,12 @@ def markdown_moreau(mj: dict) -> str:
             L.append(f"| speed-up vs RK4 (same invocation) | {fr['speedup_vs_rk4']:.1f}x |")
             for k, v in fr["rel_diff_vs_rk4"].items():
                 L.append(f"| {k} vs RK4 | {fr['steady'][k]:.5g} vs {fr['rk4_steady'][k]:.5g} ({100 * v:+.2f} %) |")
+    il = mj.get("interleaved")
+    if il:
+        lo, hi = il["piece_speedup_range"]
+        L.append(f"| speed-up vs RK4, both full runs interleaved in {il['pieces']} pieces (RK4 / Moreau-Jean wall) | "
+                 f"**{il['speedup']:.2f}x** ({il['rk4']['wall_s']:.1f} s / {il['moreau_jean']['wall_s']:.2f} s; "
+                 f"per piece {il['piece_speedup_median']:.2f}x, {lo:.2f}-{hi:.2f}x) |")
     sc = mj.get("scaling")
     if sc:
         L += ["", "| elements | step [s] | us per step (wall / processor) | s per simulated s (wall / processor) | "
@@ -754,6 +774,8 @@ def main(argv=None) -> int:
                     help="only the Moreau-Jean part (and one RK4 full run to compare, unless --full-runs 0)")
     ap.add_argument("--moreau-elements", type=int, nargs="*", default=[20, 40, 80, 160],
                     help="element counts of the Moreau-Jean scaling rows")
+    ap.add_argument("--interleaved-pieces", type=int, default=30,
+                    help="pieces of the interleaved RK4 / Moreau-Jean full runs (0: skip them)")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
     if args.moreau_only:
@@ -769,6 +791,7 @@ def main(argv=None) -> int:
             res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, rk4_full)
         log("Moreau-Jean scaling ...")
         res["moreau_jean"]["scaling"] = moreau_scaling(tuple(args.moreau_elements))
+        interleaved(res["moreau_jean"], args.interleaved_pieces)
         res["machine"]["load_average_at_end"] = os.getloadavg()[0]
         args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
         print(markdown_moreau(res["moreau_jean"]))
@@ -841,6 +864,7 @@ def main(argv=None) -> int:
     res["typical_rhs_scaling_exponent"] = sc["typical_rhs_exponent"]
     log("Moreau-Jean ...")
     res["moreau_jean"] = {"scaling": moreau_scaling(tuple(args.moreau_elements))}
+    interleaved(res["moreau_jean"], args.interleaved_pieces)
     if args.full_runs > 0:
         res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, res["full_run"])
     res["machine"]["load_average_at_end"] = os.getloadavg()[0]

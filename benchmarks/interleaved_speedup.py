@@ -78,21 +78,19 @@ class _Run:
         self.k, self.y = res.steps, res.y
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--pieces", type=int, default=30)
-    ap.add_argument("--json", type=Path)
-    a = ap.parse_args()
+def measure(pieces: int = 30) -> dict:
+    """Both full runs in ``pieces`` alternating pieces: the two wall times, their ratio and the
+    per-piece ratios."""
     runs = {name: _Run(path) for name, path in EXAMPLES.items()}
     load0 = os.getloadavg()[0]
-    for j in range(1, a.pieces + 1):
+    for j in range(1, pieces + 1):
         for run in runs.values():
-            run.advance(round(j * run.n_steps / a.pieces))
+            run.advance(round(j * run.n_steps / pieces))
     for name, run in runs.items():
         assert run.k == run.n_steps, f"{name} stopped at step {run.k} of {run.n_steps}"
     rk4, mj = runs["rk4"], runs["moreau_jean"]
     ratios = [r / m for r, m in zip(rk4.walls, mj.walls)]
-    out = {"date": time.strftime("%Y-%m-%d %H:%M"), "pieces": a.pieces, "load_average_at_start": load0,
+    out = {"date": time.strftime("%Y-%m-%d %H:%M"), "pieces": pieces, "load_average_at_start": load0,
            "load_average_at_end": os.getloadavg()[0], "cpus": os.cpu_count(),
            "rk4": {"example": str(EXAMPLES["rk4"].relative_to(ROOT)), "steps": rk4.n_steps, "wall_s": sum(rk4.walls),
                    "piece_walls_s": rk4.walls},
@@ -102,10 +100,24 @@ def main() -> None:
            "piece_speedup_range": [min(ratios), max(ratios)]}
     for name, run in runs.items():  # the last sample's torque of the driver: both ran to the end
         out[name]["final_driver_torque_Nm"] = float(run.rec.data["drive_torque_Nm"][-1][0])
-    print(f"RK4 {out['rk4']['wall_s']:.1f} s ({rk4.n_steps} steps), Moreau-Jean {out['moreau_jean']['wall_s']:.2f} s "
-          f"({mj.n_steps} steps), speed-up {out['speedup']:.2f}x; per piece median {out['piece_speedup_median']:.2f}x, "
-          f"range {min(ratios):.2f}-{max(ratios):.2f}x ({a.pieces} pieces, load {load0:.2f} -> "
-          f"{out['load_average_at_end']:.2f})")
+    return out
+
+
+def summary_line(out: dict) -> str:
+    lo, hi = out["piece_speedup_range"]
+    return (f"RK4 {out['rk4']['wall_s']:.1f} s ({out['rk4']['steps']} steps), Moreau-Jean "
+            f"{out['moreau_jean']['wall_s']:.2f} s ({out['moreau_jean']['steps']} steps), speed-up "
+            f"{out['speedup']:.2f}x; per piece median {out['piece_speedup_median']:.2f}x, range {lo:.2f}-{hi:.2f}x "
+            f"({out['pieces']} pieces, load {out['load_average_at_start']:.2f} -> {out['load_average_at_end']:.2f})")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--pieces", type=int, default=30)
+    ap.add_argument("--json", type=Path)
+    a = ap.parse_args()
+    out = measure(a.pieces)
+    print(summary_line(out))
     if a.json:
         a.json.write_text(json.dumps(out, indent=1) + "\n")
 
