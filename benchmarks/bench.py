@@ -42,7 +42,7 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
    for the comparison unless ``--full-runs 0``).
 
 Writes ``benchmarks/results.json`` and prints Markdown tables.  ``--quick`` skips the full runs
-(steady state then from a 0.4 s run) and the trajectory.
+(steady state then from a 0.4 s run), the interleaved full runs and the trajectory.
 """
 
 from __future__ import annotations
@@ -808,6 +808,7 @@ def main(argv=None) -> int:
         return 0
     if args.quick:
         args.full_runs = 0
+        args.interleaved_pieces = 0  # full runs too
         args.no_trajectory = True
     res = {"machine": {"processor": platform.processor() or platform.machine(), "python": platform.python_version(),
                        "numpy": np.__version__, "cpus": os.cpu_count(), "threads": 1,
