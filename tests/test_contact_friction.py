@@ -67,15 +67,22 @@ def _belt_omega(sysm, y):
     return float(np.mean((r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0]) / np.sum(r**2, axis=1)))
 
 
-#: (integrator, step [s], steps between samples): RK4 at the step of this test, Moreau-Jean
-#: (issue 10) at 5e-5 s (ten RK4 steps; at 1e-4 s its first slip step still carries the static
-#: cone mu0, see engine/moreau.py, and the slip check of t1 + 1e-4 s fails); both sample every 5e-5 s
-METHODS = [("rk4", 5e-6, 10), ("moreau_jean", 5e-5, 1)]
+#: (integrator, step [s], steps between samples, time scale): RK4 at the step of this test,
+#: Moreau-Jean (issue 10) at 5e-5 s (ten RK4 steps; at 1e-4 s its first slip step still carries
+#: the static cone mu0, see engine/moreau.py, and the slip check of t1 + 1e-4 s fails), both
+#: sampling every 5e-5 s; and Moreau-Jean at the step of examples/cepon2009_moreau.toml, 2e-4 s,
+#: on the same scenario stretched in time by 4: both friction coefficients, and so the pulley's
+#: accelerations, divided by 4, its speeds the same, every time and time tolerance of the checks
+#: multiplied by 4 (the same number of steps per phase as at 5e-5 s), with the example's theta
+#: 0.503 (the others: the default 0.6; at 0.6 and 2e-4 s the predictor's lag, (theta - 1/2) h,
+#: tilts the normal forces by enough to add 1.1 % to the friction of the stick phase)
+METHODS = [("rk4", 5e-6, 10, 1.0, None), ("moreau_jean", 5e-5, 1, 1.0, None), ("moreau_jean", 2e-4, 1, 4.0, 0.503)]
 
 
-@pytest.mark.parametrize("method, step, every", METHODS, ids=[m[0] for m in METHODS])
-def test_ring_sticks_slips_and_sticks_again(method, step, every):
-    mu, mu0 = 0.10, 0.12
+@pytest.mark.parametrize("method, step, every, scale, theta", METHODS,
+                         ids=["rk4", "moreau_jean", "moreau_jean_example_step"])
+def test_ring_sticks_slips_and_sticks_again(method, step, every, scale, theta):
+    mu, mu0 = 0.10 / scale, 0.12 / scale
     rhoA = 1036.0 * 1e-4
     from beltdrive.geometry import stretch_from_tension
 
@@ -83,14 +90,14 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
     m_b = rhoA * 2 * np.pi * R / lam  # belt mass [kg]
     # Approximate capacity to size the profile (the test itself uses the computed normal forces).
     alpha_crit = mu0 * 2 * np.pi * T_TARGET / (m_b * R)
-    t1, t2, t_end = 0.002, 0.004, 0.010
+    t1, t2, t_end = 0.002 * scale, 0.004 * scale, 0.010 * scale
     w1 = 0.5 * alpha_crit * t1
     w2 = w1 + 3.0 * alpha_crit * (t2 - t1)
     prof = Table(type="table", time_s=[0.0, t1, t2, 1.0], value=[0.0, w1, w2, w2])
     sysm, _, _ = _ring_on_pulley(prof, mu=mu, mu0=mu0)
     stepper = rk4_steps
     if method == "moreau_jean":
-        sysm = with_moreau(sysm)
+        sysm = with_moreau(sysm, theta=theta)
         stepper = sysm.stepper
     rec = Recorder(sysm, record_nodes=False)
     ts, om_b, stick_frac, slide_frac, sumN, sumT = [], [], [], [], [], []
@@ -115,7 +122,7 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
     # Phase 1 (0.2 ms after the start-up transient to just before t1): every point sticks, and the
     # friction is exactly what the rigid ring needs, m_b R alpha_p (1 %: the ring also stretches
     # slightly), strictly inside the cone mu0 N.
-    ph1 = (ts > 2e-4) & (ts < t1 - 1e-5)
+    ph1 = (ts > 2e-4 * scale) & (ts < t1 - 1e-5 * scale)
     assert np.all(stick_frac[ph1] == 1.0)
     np.testing.assert_allclose(sumT[ph1], m_b * R * a1, rtol=1e-2)
     assert np.all(np.abs(sumT[ph1]) < mu0 * sumN[ph1])
@@ -126,7 +133,7 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
     assert slide_frac[after1 + 1] == 1.0
     # Slip phase: friction = mu N and the ring accelerates at mu N /(m_b R) (1 %: nodal mean
     # speed vs rigid rotation of the 12-element ring).
-    slip = (ts > t1 + 1e-4) & (om_b < w2 - 0.05 * w2)
+    slip = (ts > t1 + 1e-4 * scale) & (om_b < w2 - 0.05 * w2)
     assert np.all(slide_frac[slip] == 1.0)
     np.testing.assert_allclose(sumT[slip], mu * sumN[slip], rtol=1e-6)
     # Expected slip -> stick time: integrate mu N(t)/(m_b R) with the recorded normal forces.
@@ -136,7 +143,8 @@ def test_ring_sticks_slips_and_sticks_again(method, step, every):
     t_stick_pred = np.interp(w2, w_pred, t_s)
     stuck = np.flatnonzero((ts > t2) & (stick_frac == 1.0))
     assert stuck.size
-    assert abs(ts[stuck[0]] - t_stick_pred) < 1e-4, (ts[stuck[0]], t_stick_pred)
+    assert abs(ts[stuck[0]] - t_stick_pred) < 1e-4 * scale, (ts[stuck[0]], t_stick_pred)
     # Afterwards the ring turns with the pulley.
-    np.testing.assert_allclose(om_b[ts > t_stick_pred + 3e-4], w2, rtol=1e-3)
-    assert np.all(np.abs(sumT[ts > t_stick_pred + 3e-4]) < 1e-3 * sumN[ts > t_stick_pred + 3e-4])
+    late = ts > t_stick_pred + 3e-4 * scale
+    np.testing.assert_allclose(om_b[late], w2, rtol=1e-3)
+    assert np.all(np.abs(sumT[late]) < 1e-3 * sumN[late])

@@ -24,7 +24,7 @@ from beltdrive.model import load_drive, parse_drive
 from beltdrive.oracle.moreau import MoreauJeanPrototype
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-H = 1e-4  # the tests' step (twice the example's: shorter tests)
+H = 1e-4  # the tests' step (half the example's)
 
 
 def _drive(n_el=12, **solver):
@@ -35,7 +35,8 @@ def _drive(n_el=12, **solver):
 
 def test_example_selects_moreau_jean():
     d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
-    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.6 and d.solver.step_s == 5e-5
+    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.503 and d.solver.step_s == 2e-4
+    assert d.solver.gap_stabilisation == 0.5
     assert load_drive(EXAMPLES / "cepon2009_steady.toml").solver.integrator == "rk4"
 
 
@@ -105,7 +106,8 @@ def test_sample_takes_torques_and_arm_moment_from_the_impulses():
 
 
 @pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),
-                                        ({"theta": 1.5}, "theta")])
+                                        ({"theta": 1.5}, "theta"), ({"gap_stabilisation": 0.0}, "gap_stabilisation"),
+                                        ({"gap_stabilisation": 1.5}, "gap_stabilisation")])
 def test_bad_solver_keys_are_refused(bad, field):
     base = {"belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1e8, "area_m2": 1e-4, "inertia_m4": 2e-10,
                      "elements": 8, "natural_length_m": 1.0, "ring": {"center_m": [0, 0], "radius_m": 0.16}},
@@ -145,19 +147,19 @@ def test_compiled_step_matches_the_prototype(running):
 
 
 def test_impulse_lcp_solutions(running):
-    """Every step's impulses: P_N >= 0, U_N+ + g/h >= 0 and complementary; |P_T| <= mu P_N;
+    """Every step's impulses: P_N >= 0, U_N+ + gamma g / (h theta) >= 0 and complementary; |P_T| <= mu P_N;
     sticking points end the step with U_T+ = 0 (solver precision, no tolerance band), sliding
     points carry P_T = -mu P_N sign(U_T+)."""
     sysm, y0 = running
     s = sysm.copy()
-    proto = MoreauJeanPrototype(s, theta=s.par.theta)
+    proto = MoreauJeanPrototype(s, theta=s.par.theta, gamma=s.par.gamma)
     y = y0.copy()
     n_stick = n_slide = 0
     for i in range(15):
         y, info = proto.step(500 * H + i * H, y, H)
         assert info.status == 0
         PN, PT, UN, UT, mu = info.PN, info.PT, info.UN, info.UT, info.mu
-        yN = UN + info.gN / (H * proto.theta)
+        yN = UN + proto.gamma * info.gN / (H * proto.theta)
         vs = np.abs(UN).max() + np.abs(yN - UN).max()  # velocity scale
         ps = PN.max()  # impulse scale
         assert PN.min() >= -1e-9 * ps
@@ -200,8 +202,10 @@ def test_belt_wrapped_at_rest_neither_penetrates_nor_creeps():
     U_T+ = 0 to solver precision, and nothing creeps: the wrapped nodes keep their angle
     relative to their pulley (the free pulley and the spans still vibrate; the wrapped belt
     turns with its pulley; nodes three or more nodes away from a wrap edge, where the spans'
-    vibration changes the strain).  A creep of 1e-6 m/s, far inside RK4's tolerance band, would
-    move a node by 6e-8 m over the 0.06 s checked; the test allows 1e-8 m."""
+    vibration changes the strain).  With the example's theta 0.503 that vibration moves the
+    nodes next to the edges by up to 1.4e-8 m and back (measured: -1.4e-8 m at 0.1 s, +3e-9 m at
+    0.27 s; 6e-9 m at theta 0.6), so the drift is taken over 0.24 s: a creep of 1e-7 m/s, a
+    hundredth of RK4's tolerance band, would move a node by 2.4e-8 m; the test allows 2e-8 m."""
     sysm = with_moreau(build(_at_rest(40)))
     par = sysm.par
     nq = sysm.nq
@@ -220,7 +224,7 @@ def test_belt_wrapped_at_rest_neither_penetrates_nor_creeps():
     a0 = _angles_on_pulleys(sysm, y, nodes_on)
     worst_UT = 0.0
     n_stick = 0
-    for k0 in range(300, 900):
+    for k0 in range(300, 2700):
         k, y, st = moreau_steps(sysm.model, sysm.data, y, 0.0, H, k0, k0 + 1, par)
         assert st == 0
         on = (par.last_pulley >= 0) & (par.last_PN > 0)
@@ -232,7 +236,7 @@ def test_belt_wrapped_at_rest_neither_penetrates_nor_creeps():
     assert sysm.contact_counters()["max_penetration_m"] < 1e-4
     assert sysm.contact_counters()["lcp_failures"] == 0
     creep = np.abs(_angles_on_pulleys(sysm, y, nodes_on) - a0) * pul.radius[[k for _, k in nodes_on]]
-    assert creep.max() < 1e-8  # m (measured: 6e-9 three nodes from a wrap edge, 1e-11 mid-wrap)
+    assert creep.max() < 2e-8  # m (measured: 2.7e-9 three nodes from a wrap edge)
 
 
 def test_spinning_ring_keeps_its_hoop_tension_at_theta_one_half():

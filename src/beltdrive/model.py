@@ -406,11 +406,16 @@ class Solver(_Strict):
     acceleration-level LCP (Section 3.2, the paper's method, the default), or ``"moreau_jean"``,
     a theta-method with an impulse-level contact LCP per step
     (:mod:`beltdrive.engine.moreau`, issue 10, experimental); ``theta`` is its theta (1/2:
-    trapezoidal smooth forces, 1: backward Euler; default 0.6, the value validated on the
-    paper's drive: 1/2 leaves the stiff modes of the Kelvin damping ringing), unused by RK4."""
+    trapezoidal smooth forces, 1: backward Euler; default 0.6; exactly 1/2 leaves the stiff modes
+    of the Kelvin damping ringing), and ``gap_stabilisation`` the fraction gamma of a contact
+    point's gap that a step closes (the Signorini condition ``U_N+ + gamma g / (h theta) >= 0``;
+    1 closes it in one step and leaves the point moving away at g / (h theta), which makes the
+    edge points of a wrap flap at long steps; default 0.5, README *Moreau-Jean time stepping*),
+    both unused by RK4."""
 
     integrator: Literal["rk4", "moreau_jean"] = "rk4"
     theta: Annotated[float, Field(ge=0.5, le=1.0)] = 0.6
+    gap_stabilisation: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
     step_s: PosFloat
     t_end_s: PosFloat
     output_interval_s: PosFloat | None = None

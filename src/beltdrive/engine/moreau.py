@@ -34,8 +34,10 @@ inverse-inertia block, zero on prescribed coordinates; nothing here knows which 
 point lies on), the impulses solve
 
 * Signorini with a gap-stabilising term, ``U_N+ + gamma g*_N / (h theta) >= 0 _|_ P_N >= 0``
-  (gamma = 1: the gap after the step, g*_N + h theta U_N+ to first order, is closed: a
-  position-level law as Stewart-Trinkle's and Anitescu-Potra's; restitution 0);
+  (the gap after the step, g*_N + h theta U_N+ to first order, is at least (1 - gamma) g*_N;
+  gamma = 1 closes it, a position-level law as Stewart-Trinkle's and Anitescu-Potra's, but leaves
+  a penetrating point moving away at -g*_N / (h theta); ``solver.gap_stabilisation``, default
+  1/2, closes half of it per step; restitution 0);
 * planar Coulomb as complementarity: ``U_T+ = kappa_1 - kappa_2``,
   ``P_T + mu P_N >= 0 _|_ kappa_1 >= 0``, ``mu P_N - P_T >= 0 _|_ kappa_2 >= 0``;
 

@@ -114,10 +114,11 @@ _LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last
 _WORK_FIELDS = ("W0", "K")
 
 
-def with_moreau(system: System, theta: float | None = None) -> MoreauSystem:
-    """``system`` integrated by Moreau-Jean with ``theta`` (default: the drive's
-    ``solver.theta``)."""
+def with_moreau(system: System, theta: float | None = None, gamma: float | None = None) -> MoreauSystem:
+    """``system`` integrated by Moreau-Jean with ``theta`` and the gap stabilisation ``gamma``
+    (defaults: the drive's ``solver.theta`` and ``solver.gap_stabilisation``)."""
     th = system.drive.solver.theta if theta is None else theta
+    ga = system.drive.solver.gap_stabilisation if gamma is None else gamma
     fields = {f.name: getattr(system, f.name) for f in dataclasses.fields(System)}
     fields["engine"] = "compiled"
-    return MoreauSystem(**fields, par=moreau_params(system, theta=th))
+    return MoreauSystem(**fields, par=moreau_params(system, theta=th, gamma=ga))
