@@ -76,6 +76,15 @@ CHECK_TOL = 1e-7
 MAX_PIVOT_ROUNDS = 8
 #: basis solves of the warm start's greedy local search
 MAX_SEARCH = 40
+#: block principal pivoting rounds that did not reduce the number of infeasible variables before
+#: the warm start gives up pivoting (after the first, each such round exchanges one variable only)
+MAX_STALLS = 2
+#: Moreau-Jean's impulse LCP (issue 10): more pivoting rounds and stalls (exchanges of a single
+#: variable) before the local search and Lemke's algorithm.  Its basis solves reuse the step's
+#: factor (Sherman-Morrison-Woodbury), so a round costs a fraction of one dense Lemke run on the
+#: formed Delassus matrix, which at 160 elements and long steps took most of the step's time
+MJ_MAX_PIVOT_ROUNDS = 40
+MJ_MAX_STALLS = 12
 #: Lemke's iteration limit is LEMKE_ITERATIONS_PER_ROW * (size + 1)
 LEMKE_ITERATIONS_PER_ROW = 50
 #: pivot threshold of Lemke's algorithm, relative to max(1, |A|, |d|)

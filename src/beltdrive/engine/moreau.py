@@ -82,7 +82,7 @@ from numba import njit
 from .belt import belt_forces, gather_elements, skyline_envelope
 from .bodies import add_generalised_forces, body_forces, body_kinematics, inverse_inertia
 from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
-                        STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
+                        MJ_MAX_PIVOT_ROUNDS, MJ_MAX_STALLS, STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
 from .contact import Kinematics, contact_apply, contact_kinematics
 from .lcp.assemble import ContactSets, ScaledLCP
 from .lcp.saddle import SaddleGeometry, approximate_scaling, saddle_factor_buffers
@@ -451,7 +451,7 @@ def moreau_step(model, data, par, t, y, h):
                                      W0, par.W, first, conn, con.elem[kin.idx], hiN, hvN, hiT, hvT, kin.body, kin.GN,
                                      kin.GT, Phi, par.K, np.empty((n2, n2)), np.zeros(1, dtype=np.bool_),
                                      saddle_factor_buffers(nq, nc, Phi.shape[0], nd))
-                sol = solve_lcp_geo(prob, nc, nc, geo, par.contact_lcp, data)
+                sol = solve_lcp_geo(prob, nc, nc, geo, par.contact_lcp, data, MJ_MAX_PIVOT_ROUNDS, MJ_MAX_STALLS)
                 cnt[C_LCP_SOLVES] += 1
                 cnt[C_MAX_LCP_SIZE] = max(cnt[C_MAX_LCP_SIZE], sol.size)
                 if not sol.ok:

@@ -30,7 +30,7 @@ from numba import njit
 
 from ..constants import (C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_FAILURES, C_LCP_REGULARISED, C_LCP_RETRIES,
                          C_LEMKE_CALLS, JIT, LCP_REGULARISATION, LEMKE_ITERATIONS_PER_ROW, LEMKE_PIVOT_TOL,
-                         LEMKE_SOLVED, LEMKE_TRIVIAL, MAX_PIVOT_ROUNDS, MAX_SEARCH)
+                         LEMKE_SOLVED, LEMKE_TRIVIAL, MAX_PIVOT_ROUNDS, MAX_SEARCH, MAX_STALLS)
 from ..bodies import inverse_inertia
 from .assemble import full_scaled
 from .lemke import _finish, lemke
@@ -106,11 +106,13 @@ def solve_lcp(prob, sets_, kin, contact, bodies, bstate, data):
 
 
 @njit(inline="always", **JIT)
-def solve_lcp_geo(prob, nN, nH, geo, contact, data):
+def solve_lcp_geo(prob, nN, nH, geo, contact, data, max_pivot_rounds=MAX_PIVOT_ROUNDS, max_stalls=MAX_STALLS):
     """The solution policy (module notes) for the LCP ``prob`` with ``nN`` normal and ``nH``
     tangential rows (at least one), its structured basis solves by
-    :func:`~beltdrive.engine.lcp.warm.basis_solve` on ``geo`` (when ``contact.structured``); counts
-    the Lemke calls, retries, regularised solves and failures in ``data.counters``."""
+    :func:`~beltdrive.engine.lcp.warm.basis_solve` on ``geo`` (when ``contact.structured``), the
+    warm start's pivoting limited to ``max_pivot_rounds`` rounds and ``max_stalls`` stalls
+    (:func:`~beltdrive.engine.lcp.warm.lcp_warm`); counts the Lemke calls, retries, regularised
+    solves and failures in ``data.counters``."""
     e = np.empty(0)
     Am = prob.Am
     bs = prob.bs
@@ -123,7 +125,8 @@ def solve_lcp_geo(prob, nN, nH, geo, contact, data):
     basis = np.empty(0, dtype=np.bool_)
     if contact.warm:
         method, x, yl, basis, _nfact, yex = lcp_warm(Am, bs, prob.guess, prob.maxabs_As, prob.ks, contact.check_tol,
-                                                     MAX_PIVOT_ROUNDS, MAX_SEARCH, dsc, geo, contact.structured)
+                                                     max_pivot_rounds, MAX_SEARCH, dsc, geo, contact.structured,
+                                                     max_stalls)
     if method < 0:
         As = full_scaled(lcp_block(geo, Am), dsc, prob.ks)
         max_it = LEMKE_ITERATIONS_PER_ROW * (size + 1)

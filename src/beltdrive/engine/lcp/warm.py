@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
-from ..constants import JIT
+from ..constants import JIT, MAX_STALLS
 from .assemble import scaled_matvec, scaled_submatrix
 from .saddle import SaddleGeometry, saddle_basis_solve, saddle_dense_block, saddle_matvec
 from .structured import structured_basis_solve
@@ -208,12 +208,13 @@ def _accept(Am, bs, x, y, y_full, dsc, ks, tol, mb, maxabs_A, geo):
 
 
 @njit(**_JIT)
-def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, max_search, dsc, geo, structured):
+def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, max_search, dsc, geo, structured, max_stalls=MAX_STALLS):
     """The warm start: the solution on the guessed basis, else block principal pivoting from it
     (Judice and Pires), else the greedy local search from the guess (single exchanges, and the
     two friction variables (lambda_H01, kappa_2) of a possibly sticking point together: stick <->
     slip; at most ``max_search`` solves), every candidate checked (signs, complementarity,
-    residual).
+    residual).  Pivoting gives up after ``max_stalls`` rounds that did not reduce the number of
+    infeasible variables (:data:`~beltdrive.engine.constants.MAX_STALLS`).
 
     Returns ``(method, x, y, basis, factorisations, y_exact)`` with method 0 (the guess was right),
     1 (pivoting), 2 (local search) or -1 (not solved: :func:`~beltdrive.engine.lcp.solve.solve_lcp`
@@ -264,7 +265,7 @@ def lcp_warm(Am, bs, guess, maxabs_A, ks, tol, max_pivot_rounds, max_search, dsc
                     basis[i] = not basis[i]
         else:
             stalls += 1
-            if stalls > 2:
+            if stalls > max_stalls:
                 break
             last = -1
             for i in range(n):
