@@ -51,18 +51,21 @@ def harmonic(t: np.ndarray, x: np.ndarray, f: float = FREQ_HZ) -> tuple[float, f
     return float(math.hypot(a, b)), float(math.degrees(math.atan2(-b, a)))
 
 
-def run_case(theta: float, h: float, out: Path) -> dict:
+def run_case(theta: float, h: float, out: Path, gamma: float | None = None) -> dict:
     import xarray as xr
 
     data = tomllib.loads(EXAMPLE.read_text())
     data["solver"]["theta"] = theta
     data["solver"]["step_s"] = h
+    if gamma is not None:  # else the example's gap stabilisation
+        data["solver"]["gap_stabilisation"] = gamma
+    gamma = data["solver"].get("gap_stabilisation")
     data["name"] = "cepon2009_moreau_excitation"
     for p in data["pulleys"]:
         if p["name"] == "driver":
             p["drive"] = {"kind": "speed", "profile": dict(EXCITATION_PROFILE)}
     drive = parse_drive(data, name=data["name"])
-    d = out / f"theta{theta:g}_h{h:g}"
+    d = out / f"theta{theta:g}_h{h:g}_gamma{gamma}"
     t0 = time.perf_counter()
     res = simulate(drive, out_dir=d, progress=False)
     wall = time.perf_counter() - t0
@@ -71,7 +74,7 @@ def run_case(theta: float, h: float, out: Path) -> dict:
         t = sel["time"].values
         T = sel["span_tension_N"].values
     # spans in running order: 0 driver -> driven (slack), 1 driven -> driver (tight)
-    row = {"theta": theta, "step_s": h, "status": res.summary["status"], "wall_time_s": wall,
+    row = {"theta": theta, "step_s": h, "gap_stabilisation": gamma, "status": res.summary["status"], "wall_time_s": wall,
            "lcp_failures": res.summary["contact"]["lcp_failures"]}
     for name, s in (("slack", 0), ("tight", 1)):
         amp, ph = harmonic(t, T[:, s])
@@ -83,20 +86,21 @@ def run_case(theta: float, h: float, out: Path) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--cases", default="0.6:5e-5", help="THETA:STEP,...")
+    ap.add_argument("--cases", default="0.503:2e-4", help="THETA:STEP[:GAMMA],... (GAMMA: solver.gap_stabilisation, "
+                    "default the example's)")
     ap.add_argument("--out", type=Path, default=Path("/tmp/mj_excitation"))
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
     rows = []
     for c in a.cases.split(","):
-        th, h = (float(v) for v in c.split(":"))
-        rows.append(run_case(th, h, a.out))
-    print("| theta | step [s] | tight: amplitude [N], phase [deg] (vs RK4) | slack: amplitude, phase (vs RK4) |")
-    print("|---|---|---|---|")
+        v = [float(x) for x in c.split(":")]
+        rows.append(run_case(v[0], v[1], a.out, *v[2:]))
+    print("| theta | step [s] | gamma | tight: amplitude [N], phase [deg] (vs RK4) | slack: amplitude, phase (vs RK4) |")
+    print("|---|---|---|---|---|")
     for r in rows:
         cells = [f"{r[s]['amplitude_N']:.2f} N, {r[s]['phase_deg']:.2f} deg ({100 * r[s]['amplitude_vs_rk4']:+.2f} %, "
                  f"{r[s]['phase_vs_rk4_deg']:+.2f} deg)" for s in ("tight", "slack")]
-        print(f"| {r['theta']:g} | {r['step_s']:g} | {cells[0]} | {cells[1]} |")
+        print(f"| {r['theta']:g} | {r['step_s']:g} | {r['gap_stabilisation']} | {cells[0]} | {cells[1]} |")
     if a.json:
         a.json.write_text(json.dumps({"rk4": RK4, "window_s": WINDOW, "runs": rows}, indent=1))
     return 0
