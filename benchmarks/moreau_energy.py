@@ -36,10 +36,10 @@ from beltdrive.simulation import simulate  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "cepon2009_moreau.toml"
 #: (theta, step [s][, gap stabilisation]) of the runs: the step study of the example's theta and
-#: gap stabilisation (0.503, 1/2; the example's step 2e-4 s first), its gap stabilisation of 1, and
-#: the example's settings until 2026-12-23 (0.6, 5e-5 s, 1) with 1/2
-CASES = [(0.503, 2e-4), (0.503, 4e-4), (0.503, 1e-4), (0.503, 5e-5), (0.503, 2.5e-5), (0.503, 2e-4, 1.0),
-         (0.6, 5e-5, 1.0), (0.6, 5e-5)]
+#: gap stabilisation (0.503, 1/2; the example's step 2.5e-4 s first), its gap stabilisation of 1,
+#: and the example's settings until 2026-12-23 (0.6, 5e-5 s, 1) with 1/2
+CASES = [(0.503, 2.5e-4), (0.503, 4e-4), (0.503, 3.125e-4), (0.503, 2e-4), (0.503, 1e-4), (0.503, 5e-5),
+         (0.503, 2.5e-5), (0.503, 2.5e-4, 1.0), (0.6, 5e-5, 1.0), (0.6, 5e-5)]
 
 
 def run_case(theta: float, h: float, out: Path, gamma: float | None = None) -> dict:

@@ -70,13 +70,13 @@ def _belt_omega(sysm, y):
 #: (integrator, step [s], steps between samples, time scale): RK4 at the step of this test,
 #: Moreau-Jean (issue 10) at 5e-5 s (ten RK4 steps; at 1e-4 s its first slip step still carries
 #: the static cone mu0, see engine/moreau.py, and the slip check of t1 + 1e-4 s fails), both
-#: sampling every 5e-5 s; and Moreau-Jean at the step of examples/cepon2009_moreau.toml, 2e-4 s,
-#: on the same scenario stretched in time by 4: both friction coefficients, and so the pulley's
-#: accelerations, divided by 4, its speeds the same, every time and time tolerance of the checks
-#: multiplied by 4 (the same number of steps per phase as at 5e-5 s), with the example's theta
+#: sampling every 5e-5 s; and Moreau-Jean at the step of examples/cepon2009_moreau.toml, 2.5e-4 s,
+#: on the same scenario stretched in time by 5: both friction coefficients, and so the pulley's
+#: accelerations, divided by 5, its speeds the same, every time and time tolerance of the checks
+#: multiplied by 5 (the same number of steps per phase as at 5e-5 s), with the example's theta
 #: 0.503 (the others: the default 0.6; at 0.6 and 2e-4 s the predictor's lag, (theta - 1/2) h,
 #: tilts the normal forces by enough to add 1.1 % to the friction of the stick phase)
-METHODS = [("rk4", 5e-6, 10, 1.0, None), ("moreau_jean", 5e-5, 1, 1.0, None), ("moreau_jean", 2e-4, 1, 4.0, 0.503)]
+METHODS = [("rk4", 5e-6, 10, 1.0, None), ("moreau_jean", 5e-5, 1, 1.0, None), ("moreau_jean", 2.5e-4, 1, 5.0, 0.503)]
 
 
 @pytest.mark.parametrize("method, step, every, scale, theta", METHODS,

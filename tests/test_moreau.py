@@ -35,7 +35,7 @@ def _drive(n_el=12, **solver):
 
 def test_example_selects_moreau_jean():
     d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
-    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.503 and d.solver.step_s == 2e-4
+    assert d.solver.integrator == "moreau_jean" and d.solver.theta == 0.503 and d.solver.step_s == 2.5e-4
     assert d.solver.gap_stabilisation == 0.5
     assert load_drive(EXAMPLES / "cepon2009_steady.toml").solver.integrator == "rk4"
 
