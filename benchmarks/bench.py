@@ -35,7 +35,10 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
    ``--full-runs``), its steady results against the RK4 full run of the same invocation, the
    speed-up, the cost per step at the steady state, and the scaling rows (20-160 elements: cost
    per step after 0.05 s from rest, cost per simulated second at the example's step, exponent
-   fitted from 40 to 160), and the speed-up with both full runs interleaved in
+   fitted from 40 to 160), one full run with ``--moreau-fine-elements`` (default 160) elements and
+   the exponent of the two full runs' cost per simulated second (start-up and samples included;
+   the scaling rows time 200 steps of the start-up, where Lemke calls at 160 elements make them
+   scatter), and the speed-up with both full runs interleaved in
    ``--interleaved-pieces`` alternating pieces (``benchmarks/interleaved_speedup.py``: on a machine
    whose speed drifts within minutes, the ratio of two runs taken one after the other does not
    measure the methods; 0 skips it).  ``--moreau-only`` runs this part alone (with one RK4 full run
@@ -605,6 +608,31 @@ def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
     return res
 
 
+def moreau_fine_full_run(n_el: int, coarse: dict) -> dict:
+    """One full run of the Moreau-Jean example with ``n_el`` elements (issue 10: "160 elements,
+    1.5 s simulated, in <= 2 minutes"), and the exponent of the full runs' cost per simulated
+    second between the example's mesh (``coarse``, :func:`moreau_full_runs`) and this one: the
+    whole run, start-up, samples and files included, where the scaling rows time 200 steps of
+    the start-up (after 0.05 s from rest), whose Lemke calls at fine meshes make them scatter."""
+    from beltdrive.engine.moreau_system import with_moreau
+
+    data = tomllib.loads(EXAMPLE_MJ.read_text())
+    data["belt"]["elements"] = n_el
+    drive = parse_drive(data)
+    c0 = time.process_time()
+    out = simulate(drive, system=with_moreau(build(drive)), progress=False)
+    cpu = time.process_time() - c0
+    wall = out.integration.wall_time_s
+    s = out.summary
+    log(f"  Moreau-Jean full run, {n_el} elements: {wall:.1f} s wall, {cpu:.1f} s processor, status {s['status']}, "
+        f"load {os.getloadavg()[0]:.2f}")
+    return {"elements": n_el, "t_end_s": s["t_end_s"], "step_s": drive.solver.step_s, "wall_s": wall, "cpu_s": cpu,
+            "steps": s["performance"]["steps"], "status": s["status"], "contact": s["contact"], "steady": _steady(s),
+            "energy_balance": s.get("energy_balance"),
+            "full_run_exponent": fit_exponent([coarse["elements"], n_el], [coarse["median_wall_s"], wall]),
+            "cpu_full_run_exponent": fit_exponent([coarse["elements"], n_el], [coarse["median_cpu_s"], cpu])}
+
+
 def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200, repeats=3) -> dict:
     """Cost per Moreau-Jean step of the example with ``elements`` elements, timed over
     ``timed_steps`` steps after ``t_spin`` s from rest, ``repeats`` times from the same state (a
@@ -683,6 +711,14 @@ def markdown_moreau(mj: dict) -> str:
         L.append(f"| speed-up vs RK4, both full runs interleaved in {il['pieces']} pieces (RK4 / Moreau-Jean wall) | "
                  f"**{il['speedup']:.2f}x** ({il['rk4']['wall_s']:.1f} s / {il['moreau_jean']['wall_s']:.2f} s; "
                  f"per piece {il['piece_speedup_median']:.2f}x, {lo:.2f}-{hi:.2f}x) |")
+    ff = mj.get("fine_full_run")
+    if ff:
+        L.append(f"| full run, {ff['elements']} elements, 0-{ff['t_end_s']:g} s ({ff['steps']} steps), status "
+                 f"{ff['status']} | {ff['wall_s']:.1f} s wall ({ff['cpu_s']:.1f} s processor), "
+                 f"{ff['contact']['lemke_calls']} Lemke calls |")
+        L.append(f"| exponent of the full runs' cost per simulated second, {fr['elements'] if fr else '?'}-"
+                 f"{ff['elements']} elements, wall / processor | {ff['full_run_exponent']:.2f} / "
+                 f"{ff['cpu_full_run_exponent']:.2f} |")
     sc = mj.get("scaling")
     if sc:
         L += ["", "| elements | step [s] | us per step (wall / processor) | s per simulated s (wall / processor) | "
@@ -774,6 +810,8 @@ def main(argv=None) -> int:
                     help="only the Moreau-Jean part (and one RK4 full run to compare, unless --full-runs 0)")
     ap.add_argument("--moreau-elements", type=int, nargs="*", default=[20, 40, 80, 160],
                     help="element counts of the Moreau-Jean scaling rows")
+    ap.add_argument("--moreau-fine-elements", type=int, default=160,
+                    help="elements of the Moreau-Jean full run on a fine mesh (0: skip it; needs the full runs)")
     ap.add_argument("--interleaved-pieces", type=int, default=30,
                     help="pieces of the interleaved RK4 / Moreau-Jean full runs (0: skip them)")
     ap.add_argument("--out", type=Path, default=RESULTS)
@@ -789,6 +827,9 @@ def main(argv=None) -> int:
             res["rk4_full_run"] = {k: v for k, v in rk4_full.items() if k != "summary"}
             log("Moreau-Jean full runs ...")
             res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, rk4_full)
+            if args.moreau_fine_elements > 0:
+                res["moreau_jean"]["fine_full_run"] = moreau_fine_full_run(args.moreau_fine_elements,
+                                                                           res["moreau_jean"]["full_run"])
         log("Moreau-Jean scaling ...")
         res["moreau_jean"]["scaling"] = moreau_scaling(tuple(args.moreau_elements))
         interleaved(res["moreau_jean"], args.interleaved_pieces)
@@ -868,6 +909,9 @@ def main(argv=None) -> int:
     interleaved(res["moreau_jean"], args.interleaved_pieces)
     if args.full_runs > 0:
         res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, res["full_run"])
+        if args.moreau_fine_elements > 0:
+            res["moreau_jean"]["fine_full_run"] = moreau_fine_full_run(args.moreau_fine_elements,
+                                                                       res["moreau_jean"]["full_run"])
     res["machine"]["load_average_at_end"] = os.getloadavg()[0]
     args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
     print(markdown(res) + markdown_moreau(res["moreau_jean"]))

@@ -24,7 +24,7 @@ from beltdrive.model import load_drive, parse_drive
 from beltdrive.oracle.moreau import MoreauJeanPrototype
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-H = 1e-4  # the tests' step (half the example's)
+H = 1e-4  # the tests' step (shorter than the example's 2.5e-4 s)
 
 
 def _drive(n_el=12, **solver):
@@ -237,6 +237,27 @@ def test_belt_wrapped_at_rest_neither_penetrates_nor_creeps():
     assert sysm.contact_counters()["lcp_failures"] == 0
     creep = np.abs(_angles_on_pulleys(sysm, y, nodes_on) - a0) * pul.radius[[k for _, k in nodes_on]]
     assert creep.max() < 2e-8  # m (measured: 2.7e-9 three nodes from a wrap edge)
+
+
+def test_half_gap_stabilisation_keeps_wrap_edge_points_from_flapping():
+    """The example (40 elements, theta 0.503, 2.5e-4 s) for 0.1 s from rest.  The node points of
+    elements entering or leaving a pulley join the contact problem already ~4e-5 m deep (inside
+    the wrap they are not candidates and sag between the 1/4- and 3/4-points); closing the whole
+    gap in one step (gamma = 1) sends them off at g / (h theta) and they flap from step to step,
+    3.45e-4 m deep at worst (measured); closing half of it (gamma = 1/2, the default) keeps the
+    largest penetration of the run's active points below 1e-4 m (measured 6.6e-5 m)."""
+    d = load_drive(EXAMPLES / "cepon2009_moreau.toml")
+    h = d.solver.step_s
+    pen = {}
+    for gamma in (0.5, 1.0):
+        sysm = with_moreau(build(d), gamma=gamma)
+        assert sysm.par.gamma == gamma
+        k, y, st = moreau_steps(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, int(round(0.1 / h)), sysm.par)
+        assert st == 0 and sysm.contact_counters()["lcp_failures"] == 0
+        pen[gamma] = sysm.contact_counters()["max_penetration_m"]
+    assert with_moreau(build(d)).par.gamma == 0.5  # the default
+    assert pen[0.5] < 1e-4
+    assert pen[1.0] > 2.0 * pen[0.5]
 
 
 def test_spinning_ring_keeps_its_hoop_tension_at_theta_one_half():
