@@ -574,12 +574,16 @@ def _steady(summary: dict) -> dict:
             "speed_loss_rad_s": summary["speed_loss_rad_s"]}
 
 
-def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
-    """Full runs of the Moreau-Jean example; steady results against the RK4 full run."""
+def moreau_full_runs(n_runs: int, rk4_full: dict | None, elements: int | None = None) -> dict:
+    """Full runs of the Moreau-Jean example (with ``elements`` elements instead of its own mesh);
+    steady results against the RK4 full run."""
     from beltdrive.engine.moreau_system import with_moreau
     from beltdrive.kernel_cache import prepare
 
-    drive = load_drive(EXAMPLE_MJ)
+    data = tomllib.loads(EXAMPLE_MJ.read_text())
+    if elements is not None:
+        data["belt"]["elements"] = elements
+    drive = parse_drive(data, name=data["name"])
     c0 = time.perf_counter()
     prepare(with_moreau(build(drive)), announce=False)
     warm_s = time.perf_counter() - c0
@@ -590,7 +594,8 @@ def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
         out = simulate(drive, system=sysm, progress=False)
         cpus.append(time.process_time() - c0)
         walls.append(out.integration.wall_time_s)
-        log(f"  Moreau-Jean full run {i + 1}/{n_runs}: {walls[-1]:.1f} s wall, {cpus[-1]:.1f} s processor, "
+        log(f"  Moreau-Jean full run {i + 1}/{n_runs}, {drive.belt.elements} elements: {walls[-1]:.1f} s wall, "
+            f"{cpus[-1]:.1f} s processor, "
             f"status {out.summary['status']}, load {os.getloadavg()[0]:.2f}")
         outcome = outcome or out
     s = outcome.summary
@@ -608,29 +613,21 @@ def moreau_full_runs(n_runs: int, rk4_full: dict | None) -> dict:
     return res
 
 
-def moreau_fine_full_run(n_el: int, coarse: dict) -> dict:
-    """One full run of the Moreau-Jean example with ``n_el`` elements (issue 10: "160 elements,
-    1.5 s simulated, in <= 2 minutes"), and the exponent of the full runs' cost per simulated
-    second between the example's mesh (``coarse``, :func:`moreau_full_runs`) and this one: the
-    whole run, start-up, samples and files included, where the scaling rows time 200 steps of
-    the start-up (after 0.05 s from rest), whose Lemke calls at fine meshes make them scatter."""
-    from beltdrive.engine.moreau_system import with_moreau
-
-    data = tomllib.loads(EXAMPLE_MJ.read_text())
-    data["belt"]["elements"] = n_el
-    drive = parse_drive(data)
-    c0 = time.process_time()
-    out = simulate(drive, system=with_moreau(build(drive)), progress=False)
-    cpu = time.process_time() - c0
-    wall = out.integration.wall_time_s
-    s = out.summary
-    log(f"  Moreau-Jean full run, {n_el} elements: {wall:.1f} s wall, {cpu:.1f} s processor, status {s['status']}, "
-        f"load {os.getloadavg()[0]:.2f}")
-    return {"elements": n_el, "t_end_s": s["t_end_s"], "step_s": drive.solver.step_s, "wall_s": wall, "cpu_s": cpu,
-            "steps": s["performance"]["steps"], "status": s["status"], "contact": s["contact"], "steady": _steady(s),
-            "energy_balance": s.get("energy_balance"),
-            "full_run_exponent": fit_exponent([coarse["elements"], n_el], [coarse["median_wall_s"], wall]),
-            "cpu_full_run_exponent": fit_exponent([coarse["elements"], n_el], [coarse["median_cpu_s"], cpu])}
+def moreau_full(n_runs: int, rk4_full: dict | None, fine_elements: int) -> dict:
+    """:func:`moreau_full_runs` of the example, and (``fine_elements`` > 0) one full run with
+    ``fine_elements`` elements (issue 10: "160 elements, 1.5 s simulated, in <= 2 minutes") with the
+    exponent of the two meshes' full-run cost per simulated second: the whole run, start-up,
+    samples and files included, where the scaling rows time 200 steps of the start-up (after
+    0.05 s from rest), whose Lemke calls at fine meshes make them scatter."""
+    out = {"full_run": moreau_full_runs(n_runs, rk4_full)}
+    if fine_elements > 0:
+        coarse = out["full_run"]
+        fine = moreau_full_runs(1, None, fine_elements)
+        n = [coarse["elements"], fine_elements]
+        fine["full_run_exponent"] = fit_exponent(n, [coarse["median_wall_s"], fine["median_wall_s"]])
+        fine["cpu_full_run_exponent"] = fit_exponent(n, [coarse["median_cpu_s"], fine["median_cpu_s"]])
+        out["fine_full_run"] = fine
+    return out
 
 
 def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200, repeats=3) -> dict:
@@ -714,7 +711,7 @@ def markdown_moreau(mj: dict) -> str:
     ff = mj.get("fine_full_run")
     if ff:
         L.append(f"| full run, {ff['elements']} elements, 0-{ff['t_end_s']:g} s ({ff['steps']} steps), status "
-                 f"{ff['status']} | {ff['wall_s']:.1f} s wall ({ff['cpu_s']:.1f} s processor), "
+                 f"{ff['status']} | {ff['median_wall_s']:.1f} s wall ({ff['median_cpu_s']:.1f} s processor), "
                  f"{ff['contact']['lemke_calls']} Lemke calls |")
         L.append(f"| exponent of the full runs' cost per simulated second, {fr['elements'] if fr else '?'}-"
                  f"{ff['elements']} elements, wall / processor | {ff['full_run_exponent']:.2f} / "
@@ -826,10 +823,7 @@ def main(argv=None) -> int:
             rk4_full, _ = full_runs(1)
             res["rk4_full_run"] = {k: v for k, v in rk4_full.items() if k != "summary"}
             log("Moreau-Jean full runs ...")
-            res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, rk4_full)
-            if args.moreau_fine_elements > 0:
-                res["moreau_jean"]["fine_full_run"] = moreau_fine_full_run(args.moreau_fine_elements,
-                                                                           res["moreau_jean"]["full_run"])
+            res["moreau_jean"].update(moreau_full(args.full_runs, rk4_full, args.moreau_fine_elements))
         log("Moreau-Jean scaling ...")
         res["moreau_jean"]["scaling"] = moreau_scaling(tuple(args.moreau_elements))
         interleaved(res["moreau_jean"], args.interleaved_pieces)
@@ -908,10 +902,7 @@ def main(argv=None) -> int:
     res["moreau_jean"] = {"scaling": moreau_scaling(tuple(args.moreau_elements))}
     interleaved(res["moreau_jean"], args.interleaved_pieces)
     if args.full_runs > 0:
-        res["moreau_jean"]["full_run"] = moreau_full_runs(args.full_runs, res["full_run"])
-        if args.moreau_fine_elements > 0:
-            res["moreau_jean"]["fine_full_run"] = moreau_fine_full_run(args.moreau_fine_elements,
-                                                                       res["moreau_jean"]["full_run"])
+        res["moreau_jean"].update(moreau_full(args.full_runs, res["full_run"], args.moreau_fine_elements))
     res["machine"]["load_average_at_end"] = os.getloadavg()[0]
     args.out.write_text(json.dumps(res, indent=1, default=float) + "\n")
     print(markdown(res) + markdown_moreau(res["moreau_jean"]))

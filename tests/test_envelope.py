@@ -39,7 +39,7 @@ def setup():
     pd = 5.0 * rng.standard_normal(nq)
     conn = sysm.model.belt.conn
     Kt, Ct = element_tangents(sysm.model.belt, gather_elements(p, conn), gather_elements(pd, conn))
-    par = moreau_params(sysm, theta=0.6)
+    par = moreau_params(sysm, theta=0.6, gamma=0.5)
     h, th = 5e-5, 0.6
     return sysm, par, conn, Kt, Ct, h * th, h * h * th * th
 

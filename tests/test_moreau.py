@@ -255,7 +255,7 @@ def test_half_gap_stabilisation_keeps_wrap_edge_points_from_flapping():
         k, y, st = moreau_steps(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, int(round(0.1 / h)), sysm.par)
         assert st == 0 and sysm.contact_counters()["lcp_failures"] == 0
         pen[gamma] = sysm.contact_counters()["max_penetration_m"]
-    assert with_moreau(build(d)).par.gamma == 0.5  # the default
+    assert with_moreau(build(d)).par.gamma == 0.5  # the example's (and the drive files' default)
     assert pen[0.5] < 1e-4
     assert pen[1.0] > 2.0 * pen[0.5]
 

@@ -144,8 +144,11 @@ E_DRIVE, E_BODY, E_BELT, E_DAMP, E_NORMAL, E_FRICTION, E_NUMERICAL = range(7)
 N_ENERGY = len(ENERGY_TERMS)
 
 
-def moreau_params(system, theta: float = 0.5, gamma: float = 1.0, lookahead_m: float = 2e-3) -> MoreauParams:
-    """The :class:`MoreauParams` of ``system`` (a :class:`~beltdrive.engine.system.System`)."""
+def moreau_params(system, theta: float, gamma: float, lookahead_m: float = 2e-3) -> MoreauParams:
+    """The :class:`MoreauParams` of ``system`` (a :class:`~beltdrive.engine.system.System`) with
+    ``theta`` and the gap stabilisation ``gamma`` (no defaults here: the drive's ``solver.theta``
+    and ``solver.gap_stabilisation`` are the defaults, through
+    :func:`~beltdrive.engine.moreau_system.with_moreau`)."""
     model = system.model
     nq = model.layout.nq
     conn = model.belt.conn
