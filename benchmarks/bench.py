@@ -34,11 +34,11 @@ One invocation measures, on one core (BLAS and Numba limited to one thread):
 7. **Moreau-Jean** (issue 10, ``examples/cepon2009_moreau.toml``): the full 1.5 s run (median of
    ``--full-runs``), its steady results against the RK4 full run of the same invocation, the
    speed-up, the cost per step at the steady state, and the scaling rows (20-160 elements: cost
-   per step after 0.05 s from rest, cost per simulated second at the example's step, exponent
-   fitted from 40 to 160), one full run with ``--moreau-fine-elements`` (default 160) elements and
-   the exponent of the two full runs' cost per simulated second (start-up and samples included;
-   the scaling rows time 200 steps of the start-up, where Lemke calls at 160 elements make them
-   scatter), and the speed-up with both full runs interleaved in
+   per step over 400 steps after 0.3 s from rest, past the start-up, cost per simulated second at
+   the example's step, exponent fitted from 40 to 160; until 2026-12-24 they timed 200 steps after
+   0.05 s, in the start-up, whose Lemke calls at 160 elements made them scatter), one full run with
+   ``--moreau-fine-elements`` (default 160) elements and the exponent of the two full runs' cost
+   per simulated second (start-up and samples included), and the speed-up with both full runs interleaved in
    ``--interleaved-pieces`` alternating pieces (``benchmarks/interleaved_speedup.py``: on a machine
    whose speed drifts within minutes, the ratio of two runs taken one after the other does not
    measure the methods; 0 skips it).  ``--moreau-only`` runs this part alone (with one RK4 full run
@@ -617,8 +617,7 @@ def moreau_full(n_runs: int, rk4_full: dict | None, fine_elements: int) -> dict:
     """:func:`moreau_full_runs` of the example, and (``fine_elements`` > 0) one full run with
     ``fine_elements`` elements (issue 10: "160 elements, 1.5 s simulated, in <= 2 minutes") with the
     exponent of the two meshes' full-run cost per simulated second: the whole run, start-up,
-    samples and files included, where the scaling rows time 200 steps of the start-up (after
-    0.05 s from rest), whose Lemke calls at fine meshes make them scatter."""
+    samples and files included (the scaling rows time the steps alone, past the start-up)."""
     out = {"full_run": moreau_full_runs(n_runs, rk4_full)}
     if fine_elements > 0:
         coarse = out["full_run"]
@@ -630,11 +629,14 @@ def moreau_full(n_runs: int, rk4_full: dict | None, fine_elements: int) -> dict:
     return out
 
 
-def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.05, timed_steps=200, repeats=3) -> dict:
+def moreau_scaling(elements=(20, 40, 80, 160), t_spin=0.3, timed_steps=400, repeats=3) -> dict:
     """Cost per Moreau-Jean step of the example with ``elements`` elements, timed over
     ``timed_steps`` steps after ``t_spin`` s from rest, ``repeats`` times from the same state (a
     copy of the system each time; the median, all repeats recorded: one block of 200 steps
-    scatters by up to 40 % on a shared virtual machine), and per simulated second at its step."""
+    scatters by up to 40 % on a shared virtual machine), and per simulated second at its step.
+    ``t_spin`` 0.3 s: past the start-up (the drive's first 0.1-0.2 s, where points first settle
+    on the pulleys and the LCP needs Lemke's algorithm at fine meshes), so that the rows measure
+    the steady operation that makes up most of a run."""
     from beltdrive.engine.moreau_system import with_moreau
 
     rows = []

@@ -26,7 +26,7 @@ from beltdrive.engine import build
 from beltdrive.engine.belt import gather_elements
 from beltdrive.engine.bodies import body_kinematics, inverse_inertia
 from beltdrive.engine.contact import contact_kinematics
-from beltdrive.engine.lcp.saddle import (WOODBURY_MAX_ROWS, SaddleGeometry, approximate_scaling, belt_delassus,
+from beltdrive.engine.lcp.saddle import (WOODBURY_CACHE, WOODBURY_MAX_ROWS, SaddleGeometry, approximate_scaling, belt_delassus,
                                          saddle_basis_solve, saddle_dense_block, saddle_factor_buffers, saddle_matvec)
 from beltdrive.engine.lcp.warm import _basis_solution, repair_basis
 from beltdrive.engine.moreau import impulse_lcp, moreau_steps, point_columns
@@ -218,6 +218,45 @@ def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
     ref[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
     assert ok and np.abs(xu - ref).max() <= 1e-7 * max(1.0, np.abs(ref).max())
     assert np.count_nonzero(fac.rowN == 0) == n_open
+
+
+@pytest.mark.parametrize("example, n_el, t_run", CASES)
+def test_update_columns_cached_per_factor(example, n_el, t_run):
+    """The update's columns ``A0^-1 e_r`` are solved once per factor and row and reused: bases that
+    open the points one after another (two changed rows each, then back), through more rows than
+    the cache holds (it starts afresh when full), each against the dense solution."""
+    rng = np.random.default_rng(5)
+    prob, geo, nc, Phi, A = _geometry(example, n_el, t_run, rng)
+    b = prob.b
+    fac = geo.fac
+    base = np.concatenate([np.ones(2 * nc, dtype=np.bool_), np.zeros(nc, dtype=np.bool_)])
+    ok, _x, _y = saddle_basis_solve(base, geo)
+    assert ok and fac.info[0] == 1 and fac.info[4] == 0
+    seen = set()
+    resets = 0
+    for rnd in range(2):
+        for i in range(nc):
+            basis = base.copy()
+            basis[i] = basis[nc + i] = False  # point i open: both its rows change
+            if rnd == 1 and i + 1 < nc:
+                basis[i + 1] = basis[nc + i + 1] = False  # and its neighbour: one new, one cached pair
+            F = np.flatnonzero(basis)
+            ref = np.zeros(3 * nc)
+            ref[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
+            n_before = fac.info[4]
+            ok, xu, ys = saddle_basis_solve(basis, geo)
+            assert ok and np.abs(xu - ref).max() <= 1e-7 * max(1.0, np.abs(ref).max())
+            np.testing.assert_allclose(ys, prob.dsc * (A @ xu + b), rtol=0, atol=1e-7 * np.abs(ys).max())
+            assert np.all(fac.rowN == 1)  # updated, not refactorised
+            rows = {2 * i, 2 * i + 1} | ({2 * i + 2, 2 * i + 3} if rnd == 1 and i + 1 < nc else set())
+            new = rows - seen  # the model of the cache: new columns appended, a full cache starts afresh
+            if n_before + len(new) > WOODBURY_CACHE:
+                seen, n_before, new = set(), 0, rows
+                resets += 1
+            seen |= new
+            assert fac.info[4] == n_before + len(new)
+            assert all(fac.slot_col[r] >= 0 for r in rows)
+    assert resets >= 1 or 2 * nc <= WOODBURY_CACHE  # the full cache met where the rows outnumber it
 
 
 def test_saddle_solve_rejects_unrepaired_basis():

@@ -10,12 +10,14 @@ from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
+from numba import njit
 
 from .belt import gather_elements
 from .bodies import body_kinetic_energy
-from .constants import SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
+from .constants import JIT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from .contact import contact_kinematics
 from .moreau import ENERGY_TERMS, MoreauParams, moreau_params, moreau_stepper
+from .output import _hub_forces, _point_lengths, _wrap_angles
 from .system import System
 
 __all__ = ["MoreauSystem", "with_moreau"]
@@ -51,7 +53,7 @@ class MoreauSystem(System):
         return con._replace(always=np.ones(con.elem.shape[0], dtype=np.bool_))
 
     def sample(self, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True) -> dict:
-        from .output import body_record, hub_loads, point_lengths, sample, wrap_angles
+        from .output import _cached, _wrap_reference, body_record, hub_record, sample
 
         par = self.par
         dt = float(par.acc_time[0])
@@ -75,36 +77,89 @@ class MoreauSystem(System):
         rec["body_kinetic_energy_J"] = body_kinetic_energy(model, bs)
         if not self.has_contact:
             return rec
-        on = (par.last_pulley >= 0) & (par.last_PN > 0.0)
-        P = on.shape[0]
-        # wrap angles of every point near a pulley (an edge point of the last step may no longer
-        # be a candidate at this state); point lengths over the candidates of this state
-        kin = contact_kinematics(self._contact_all, par.pulleys_la, model.bodies, bs, E, Ed)
-        kin_c = contact_kinematics(model.contact, par.pulleys_la, model.bodies, bs, E, Ed)
-        # the gaps to the pulleys themselves: those to the radii widened by the look-ahead, plus it
-        rec["gN_m"] = kin_c.g_all + par.lookahead
-        lN = np.where(on, acc_PN / dt, 0.0) if dt > 0 else np.zeros(P)
-        lT = np.where(on, acc_PT / dt, 0.0) if dt > 0 else np.zeros(P)
-        stick = np.abs(par.last_PT) < par.last_mu * par.last_PN * (1.0 - STICK_MARGIN)
-        ang = np.full(P, np.nan)
-        ang[kin.idx] = wrap_angles(self, kin)
-        ang = np.where(on, ang, np.nan)
-        length = point_lengths(self, E, kin_c.active | on)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            fN = np.where(on, lN / length, 0.0)
-            fT = np.where(on, lT / length, 0.0)
+        start, wrap = _cached(self, "_wrap_reference", lambda: _wrap_reference(self))
+        pts = self.points
+        # one compiled call (each call from Python unboxes its arguments: ~20 us for the model's parts)
+        gN, pulley, ang, sets, lN, lT, fN, fT, UT, F = _contact_sample(
+            self._contact_all, model.contact, par.pulleys_la, model.bodies, bs, E, Ed, par.last_pulley, par.last_PN,
+            par.last_PT, par.last_mu, par.last_UT, acc_PN, acc_PT, dt, par.lookahead,
+            np.ascontiguousarray(model.pulleys.side, dtype=float), start, wrap, pts.X,
+            float(self.mesh.natural_length), pts.dS4, pts.elem, len(self.names))
         rec.update({
-            "contact_pulley": np.where(on, par.last_pulley, -1),
+            "gN_m": gN,
+            "contact_pulley": pulley,
             "contact_wrap_angle_rad": ang,
-            "contact_set": np.where(on, np.where(stick, SET_STICKING, SET_SLIDING), SET_OPEN),
+            "contact_set": sets,
             "lambda_N_N": lN,
             "lambda_T_N": lT,
             "f_N_N_m": fN,
             "f_T_N_m": fT,
-            "gT_dot_m_s": np.where(on, par.last_UT, np.nan),
-            **hub_loads(self, kin, lN, lT),  # from the interval-mean impulses, as the forces above
+            "gT_dot_m_s": UT,
+            **hub_record(F),  # from the interval-mean impulses, as the forces above
         })
         return rec
+
+
+@njit(**JIT)
+def _contact_sample(con_all, con, pulleys_la, bodies, bs, E, Ed, last_pulley, last_PN, last_PT, last_mu, last_UT,
+                    acc_PN, acc_PT, dt, lookahead, side, start, wrap, X, L_tot, dS4, elem, npul):
+    """The contact part of :meth:`MoreauSystem.sample` at the body states ``bs`` and element
+    coordinates ``E``, ``Ed``: per material point the gap to the pulleys [m] (of the candidates'
+    kinematics ``con``; ``pulleys_la`` has the radii widened by ``lookahead``), and for the points
+    in the last step's contact problem with a positive normal impulse (``last_*``,
+    :class:`~.moreau.MoreauParams`; the others: pulley -1, NaN or 0) the pulley, wrap angle [rad]
+    (:func:`~beltdrive.engine.output._wrap_angles` of the kinematics of every point near a pulley,
+    ``con_all``: an edge point of the last step may no longer be a candidate at this state), set,
+    the mean forces since the previous sample (impulses ``acc_PN``, ``acc_PT`` summed over ``dt``
+    s) [N] and per unit
+    length [N/m] (:func:`~beltdrive.engine.output._point_lengths` over the candidates of this
+    state and those points), the relative tangential velocity at the end of the last step [m/s];
+    and the hub forces (npul, 2) [N] (:func:`~beltdrive.engine.output._hub_forces`)."""
+    kin = contact_kinematics(con_all, pulleys_la, bodies, bs, E, Ed)
+    kin_c = contact_kinematics(con, pulleys_la, bodies, bs, E, Ed)
+    P = last_pulley.shape[0]
+    on = np.empty(P, dtype=np.bool_)
+    for p in range(P):
+        on[p] = last_pulley[p] >= 0 and last_PN[p] > 0.0
+    gN = kin_c.g_all + lookahead
+    lN = np.zeros(P)
+    lT = np.zeros(P)
+    if dt > 0.0:
+        for p in range(P):
+            if on[p]:
+                lN[p] = acc_PN[p] / dt
+                lT[p] = acc_PT[p] / dt
+    ang_all = np.full(P, np.nan)
+    ang_k = _wrap_angles(kin.m, kin.pulley, side, start, wrap)
+    for i in range(kin.idx.shape[0]):
+        ang_all[kin.idx[i]] = ang_k[i]
+    sel = np.empty(P, dtype=np.bool_)
+    for p in range(P):
+        sel[p] = kin_c.active[p] or on[p]
+    length = _point_lengths(X, sel, L_tot, dS4, elem, E)
+    pulley = np.full(P, -1, dtype=np.int64)
+    ang = np.full(P, np.nan)
+    sets = np.full(P, SET_OPEN, dtype=np.int64)
+    fN = np.zeros(P)
+    fT = np.zeros(P)
+    UT = np.full(P, np.nan)
+    for p in range(P):
+        if on[p]:
+            pulley[p] = last_pulley[p]
+            ang[p] = ang_all[p]
+            stick = abs(last_PT[p]) < last_mu[p] * last_PN[p] * (1.0 - STICK_MARGIN)
+            sets[p] = SET_STICKING if stick else SET_SLIDING
+            fN[p] = lN[p] / length[p]
+            fT[p] = lT[p] / length[p]
+            UT[p] = last_UT[p]
+    n = kin.idx.shape[0]
+    lNk = np.empty(n)
+    lTk = np.empty(n)
+    for i in range(n):
+        lNk[i] = lN[kin.idx[i]]
+        lTk[i] = lT[kin.idx[i]]
+    F = _hub_forces(kin.m, kin.t, kin.pulley, lNk, lTk, npul)
+    return gN, pulley, ang, sets, lN, lT, fN, fT, UT, F
 
 
 # the arrays of MoreauParams a step writes (W: the iteration matrix's buffer), copied with the system

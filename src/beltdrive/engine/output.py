@@ -272,8 +272,12 @@ def _point_lengths(X, active, L_tot, dS4, elem, E):
 def hub_loads(system: System, kin, lN, lT) -> dict:
     """The force of the belt on every pulley [N]: minus the sum of the contact forces
     ``lambda_N m + lambda_T t`` its points exert on the belt (NaN where the LCP failed)."""
-    F = _hub_forces(kin.m, kin.t, kin.pulley, np.ascontiguousarray(lN[kin.idx], dtype=float),
-                    np.ascontiguousarray(lT[kin.idx], dtype=float), len(system.names))
+    return hub_record(_hub_forces(kin.m, kin.t, kin.pulley, np.ascontiguousarray(lN[kin.idx], dtype=float),
+                                  np.ascontiguousarray(lT[kin.idx], dtype=float), len(system.names)))
+
+
+def hub_record(F) -> dict:
+    """The recorded hub loads of the forces ``F`` (npul, 2) [N] of :func:`_hub_forces`."""
     return {"hub_load_N": np.hypot(F[:, 0], F[:, 1]), "hub_load_x_N": F[:, 0], "hub_load_y_N": F[:, 1]}
 
 

@@ -57,21 +57,28 @@ _JIT = JIT
 #: rows changed against the step's factorised basis up to which a basis is solved by the
 #: Sherman-Morrison-Woodbury update of that factor (beyond: a new factorisation)
 WOODBURY_MAX_ROWS = 8
+#: columns ``A0^-1 e_r`` (the factorised system's inverse on the unit vector of a row r) kept per
+#: step for the updates: the warm start's rounds change mostly the same rows, so each row's column
+#: is solved once per factor (a full cache starts afresh)
+WOODBURY_CACHE = 32
 
 
 class SaddleFactor(NamedTuple):
     """The factorised saddle system of a step (:func:`saddle_basis_solve`), reused by the step's
     later bases through the Sherman-Morrison-Woodbury formula.
 
-    ``info`` (4,) int: factorised (1) or not (0), the band's size ``na``, the border's ``nbt``,
-    the cut node.  ``rowN``, ``rowT`` (nc,) int and ``kap`` (nc,): the row codes of the factorised
+    ``info`` (5,) int: factorised (1) or not (0), the band's size ``na``, the border's ``nbt``,
+    the cut node, the number of cached columns.  ``rowN``, ``rowT`` (nc,) int and ``kap`` (nc,): the row codes of the factorised
     basis (:func:`_row_codes`).  The layout: ``pos`` (nc,) each point's first slot (P_N; P_T at
     ``pos + 1``), ``pos_node`` (nn,) each node's first dof (-1: the cut), ``bpos`` (nbody,) a
     body's first border position (-1: none), ``fa`` the band's envelope.  Flat buffers, their
     first values used: ``Z`` (na, 1 + nbt) the band's inverse applied to [the right-hand side,
     the border columns], ``K21`` (nbt, na) the border rows, ``Sinv`` (nbt, nbt) the inverse of the
-    border's Schur complement, ``z0`` (na,), ``zb0`` (nbt,) the factorised basis's solution.  The
-    band's LU factor itself is in :attr:`SaddleGeometry.K`."""
+    border's Schur complement, ``z0`` (na,), ``zb0`` (nbt,) the factorised basis's solution;
+    ``slot_col`` (2 nc,) int the cached column of a point's row (2 i: its P_N slot, 2 i + 1: P_T;
+    -1: none) and ``cols`` (:data:`WOODBURY_CACHE` columns of ``nq + 2 nc + nbt`` values: the band's
+    part, then the border's) the columns ``A0^-1 e_r`` of :func:`_solve_codes`.  The band's LU
+    factor itself is in :attr:`SaddleGeometry.K`."""
 
     info: np.ndarray
     rowN: np.ndarray
@@ -86,6 +93,8 @@ class SaddleFactor(NamedTuple):
     Sinv: np.ndarray
     z0: np.ndarray
     zb0: np.ndarray
+    slot_col: np.ndarray
+    cols: np.ndarray
 
 
 @njit(**_JIT)
@@ -94,10 +103,11 @@ def saddle_factor_buffers(nq, nc, nbody, nd):
     coordinates with ``nbody`` bodies of up to ``nd`` velocity coordinates each."""
     na = nq + 2 * nc
     nbt = 4 + nbody * nd
-    return SaddleFactor(np.zeros(4, dtype=np.int64), np.zeros(nc, dtype=np.int64), np.zeros(nc, dtype=np.int64),
+    return SaddleFactor(np.zeros(5, dtype=np.int64), np.zeros(nc, dtype=np.int64), np.zeros(nc, dtype=np.int64),
                         np.zeros(nc), np.zeros(nc, dtype=np.int64), np.zeros(nq // 4, dtype=np.int64),
                         np.zeros(nbody, dtype=np.int64), np.zeros(na, dtype=np.int64), np.zeros(na * (1 + nbt)),
-                        np.zeros(nbt * na), np.zeros(nbt * nbt), np.zeros(na), np.zeros(nbt))
+                        np.zeros(nbt * na), np.zeros(nbt * nbt), np.zeros(na), np.zeros(nbt),
+                        np.full(2 * nc, -1, dtype=np.int64), np.empty(WOODBURY_CACHE * (na + nbt)))
 
 
 class SaddleGeometry(NamedTuple):
@@ -436,6 +446,8 @@ def _factorise(geo, fac, rowN, rowT, kap):
     fac.rowN[:] = rowN
     fac.rowT[:] = rowT
     fac.kap[:] = kap
+    fac.slot_col[:] = -1  # a new factor: no column cached
+    fac.info[4] = 0
     fac.info[0] = 1
     return True
 
@@ -504,13 +516,65 @@ def _rhs_into(out, geo, fac, rowN, rowT):
             out[fac.pos[i] + 1] = -geo.b[nc + i]
 
 
+@njit(inline="always", **_JIT)
+def _slot_rhs(geo, i, s_, code):
+    """The band's right-hand side (:func:`_rhs_into`) at point i's slot ``s_`` (0: P_N, 1: P_T)
+    under the row code ``code``."""
+    if code != 1:
+        return 0.0
+    return -geo.b[i] if s_ == 0 else -geo.b[geo.mu.shape[0] + i]
+
+
+@njit(**_JIT)
+def _cached_columns(geo, fac, ch, k):
+    """The cached columns ``A0^-1 e_r`` (:attr:`SaddleFactor.cols`) of the slots ``ch[:k]``
+    (2 i + s_), solved now for those not cached yet (together, by :func:`_apply_inverse`; a
+    full cache starts afresh).  Returns their column indices (k,)."""
+    na = fac.info[1]
+    nbt = fac.info[2]
+    stride = fac.cols.shape[0] // WOODBURY_CACHE
+    new = 0
+    for j in range(k):
+        if fac.slot_col[ch[j]] < 0:
+            new += 1
+    if fac.info[4] + new > WOODBURY_CACHE:
+        fac.slot_col[:] = -1
+        fac.info[4] = 0
+        new = k
+    if new > 0:
+        R = np.zeros((na, new))
+        which = np.empty(new, dtype=np.int64)
+        q = 0
+        for j in range(k):
+            if fac.slot_col[ch[j]] < 0:
+                R[fac.pos[ch[j] // 2] + ch[j] % 2, q] = 1.0
+                which[q] = ch[j]
+                q += 1
+        xb = _apply_inverse(geo, fac, R)
+        for q in range(new):
+            c = fac.info[4]
+            o = c * stride
+            for r in range(na):
+                fac.cols[o + r] = R[r, q]
+            for r in range(nbt):
+                fac.cols[o + na + r] = xb[r, q]
+            fac.slot_col[which[q]] = c
+            fac.info[4] = c + 1
+    out = np.empty(k, dtype=np.int64)
+    for j in range(k):
+        out[j] = fac.slot_col[ch[j]] * stride
+    return out
+
+
 @njit(**_JIT)
 def _solve_codes(geo, fac, rowN, rowT, kap):
     """``(ok, z, zb)``: the band's (na,) and the border's (nbt,) solution of the saddle system of
     the row codes from the factorised one, ``A = A0 + E dR`` (E the unit columns of the k rows
-    that differ, dR their change): ``A^-1 r = z0 - A0^-1 E C^-1 dR z0`` with ``z0 = A0^-1 r`` and
-    ``C = I + dR A0^-1 E`` (k, k).  ok false when more than :data:`WOODBURY_MAX_ROWS` rows differ
-    or C is singular."""
+    that differ, dR their change): ``A^-1 r = y - A0^-1 E C^-1 dR y`` with ``y = A0^-1 r`` and
+    ``C = I + dR A0^-1 E`` (k, k).  The columns ``A0^-1 E`` are the cached ones
+    (:func:`_cached_columns`), and ``y = z0 + A0^-1 E (r - r0)_E`` (the right-hand side r
+    differs from the factorised one r0 only in changed rows).  ok false when more than
+    :data:`WOODBURY_MAX_ROWS` rows differ or C is singular."""
     nc = rowN.shape[0]
     na = fac.info[1]
     nbt = fac.info[2]
@@ -528,52 +592,58 @@ def _solve_codes(geo, fac, rowN, rowT, kap):
         return False, np.empty(0), np.empty(0)
     if k == 0:
         return True, fac.z0[:na].copy(), fac.zb0[:nbt].copy()
-    R = np.zeros((na, 1 + k))
-    _rhs_into(R[:, 0], geo, fac, rowN, rowT)
-    nd = geo.GN.shape[1]
-    ne = 8 + nd
-    dci = np.empty((k, 2 * ne), dtype=np.int64)  # the changed rows, new minus old, sparse
-    dcv = np.empty((k, 2 * ne))
-    dn = np.empty(k, dtype=np.int64)
+    col = _cached_columns(geo, fac, ch, k)
+    cols = fac.cols
+    # y = A0^-1 r
+    z = fac.z0[:na].copy()
+    zb = fac.zb0[:nbt].copy()
     for j in range(k):
         i = ch[j] // 2
         s_ = ch[j] % 2
-        R[fac.pos[i] + s_, 1 + j] = 1.0
-        hv = geo.hvN if s_ == 0 else geo.hvT
-        G = geo.GN if s_ == 0 else geo.GT
-        o = fac.bpos[geo.kb[i]]
-        n1 = _point_row(dci[j], dcv[j], na, s_, rowN[i] if s_ == 0 else rowT[i], kap[i], fac.pos[i], geo.hiN, hv, G, i,
-                        cut, fac.pos_node, o)
-        n2 = _point_row(dci[j, n1:], dcv[j, n1:], na, s_, fac.rowN[i] if s_ == 0 else fac.rowT[i], fac.kap[i],
-                        fac.pos[i], geo.hiN, hv, G, i, cut, fac.pos_node, o)
-        for e_ in range(n1, n1 + n2):
-            dcv[j, e_] = -dcv[j, e_]
-        dn[j] = n1 + n2
-    xb = _apply_inverse(geo, fac, R)
-    # C = I + dR A0^-1 E, and dR z0
+        d = (_slot_rhs(geo, i, s_, rowN[i] if s_ == 0 else rowT[i])
+             - _slot_rhs(geo, i, s_, fac.rowN[i] if s_ == 0 else fac.rowT[i]))
+        if d != 0.0:
+            o = col[j]
+            for r in range(na):
+                z[r] += d * cols[o + r]
+            for r in range(nbt):
+                zb[r] += d * cols[o + na + r]
+    nd = geo.GN.shape[1]
+    ne = 8 + nd
+    dci = np.empty(2 * ne, dtype=np.int64)  # a changed row, new minus old, sparse
+    dcv = np.empty(2 * ne)
     C = np.eye(k)
     g = np.zeros(k)
     for j in range(k):
-        for q in range(k + 1):
-            s = 0.0
-            for e_ in range(dn[j]):
-                c = dci[j, e_]
-                s += dcv[j, e_] * (R[c, q] if c < na else xb[c - na, q])
-            if q == 0:
-                g[j] = s
-            else:
-                C[j, q - 1] += s
+        i = ch[j] // 2
+        s_ = ch[j] % 2
+        hv = geo.hvN if s_ == 0 else geo.hvT
+        G = geo.GN if s_ == 0 else geo.GT
+        o = fac.bpos[geo.kb[i]]
+        n1 = _point_row(dci, dcv, na, s_, rowN[i] if s_ == 0 else rowT[i], kap[i], fac.pos[i], geo.hiN, hv, G, i,
+                        cut, fac.pos_node, o)
+        n2 = _point_row(dci[n1:], dcv[n1:], na, s_, fac.rowN[i] if s_ == 0 else fac.rowT[i], fac.kap[i],
+                        fac.pos[i], geo.hiN, hv, G, i, cut, fac.pos_node, o)
+        for e_ in range(n1, n1 + n2):
+            dcv[e_] = -dcv[e_]
+        # C = I + dR A0^-1 E, and dR y
+        for e_ in range(n1 + n2):
+            c = dci[e_]
+            w_ = dcv[e_]
+            g[j] += w_ * (z[c] if c < na else zb[c - na])
+            for q in range(k):  # a column: the band's na values, then the border's
+                C[j, q] += w_ * cols[col[q] + c]
     try:
         w = np.linalg.solve(C, g)
     except Exception:
         return False, np.empty(0), np.empty(0)
-    z = R[:, 0].copy()
-    zb = xb[:, 0].copy()
     for q in range(k):
-        for c in range(na):
-            z[c] -= R[c, 1 + q] * w[q]
-        for c in range(nbt):
-            zb[c] -= xb[c, 1 + q] * w[q]
+        o = col[q]
+        wq = w[q]
+        for r in range(na):
+            z[r] -= cols[o + r] * wq
+        for r in range(nbt):
+            zb[r] -= cols[o + na + r] * wq
     return True, z, zb
 
 
