@@ -405,7 +405,7 @@ class Solver(_Strict):
     """Time integration at the fixed step ``step_s``: ``integrator = "rk4"``, classical RK4 on the
     acceleration-level LCP (Section 3.2, the paper's method, the default), or ``"moreau_jean"``,
     a theta-method with an impulse-level contact LCP per step
-    (:mod:`beltdrive.engine.moreau`, issue 10, experimental); ``theta`` is its theta (1/2:
+    (:mod:`beltdrive.engine.moreau`, issue 10); ``theta`` is its theta (1/2:
     trapezoidal smooth forces, 1: backward Euler; default 0.6; exactly 1/2 leaves the stiff modes
     of the Kelvin damping ringing), and ``gap_stabilisation`` the fraction gamma of a contact
     point's gap that a step closes (the Signorini condition ``U_N+ + gamma g / (h theta) >= 0``;
