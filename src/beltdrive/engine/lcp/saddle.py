@@ -55,12 +55,13 @@ __all__ = ["SaddleGeometry", "SaddleFactor", "saddle_factor_buffers", "saddle_ba
 _JIT = JIT
 
 #: rows changed against the step's factorised basis up to which a basis is solved by the
-#: Sherman-Morrison-Woodbury update of that factor (beyond: a new factorisation)
-WOODBURY_MAX_ROWS = 8
+#: Sherman-Morrison-Woodbury update of that factor (beyond: a new factorisation; 8 until
+#: 2026-12-24: at 160 elements 1.86 factorisations per step, with 16 1.05)
+WOODBURY_MAX_ROWS = 16
 #: columns ``A0^-1 e_r`` (the factorised system's inverse on the unit vector of a row r) kept per
 #: step for the updates: the warm start's rounds change mostly the same rows, so each row's column
 #: is solved once per factor (a full cache starts afresh)
-WOODBURY_CACHE = 32
+WOODBURY_CACHE = 64
 
 
 class SaddleFactor(NamedTuple):
