@@ -164,6 +164,19 @@ def test_matrix_free_product_and_dense_block(example, n_el, t_run):
     assert np.all(np.diag(Am)[:nc] > 0.0) and np.all(np.diag(Am)[nc:] > 0.0)
 
 
+def _factorised(example, n_el, t_run, seed, stick=True):
+    """:func:`_geometry` with every point's basis sticking (``stick``) or sliding backwards (P_T =
+    -mu P_N) solved, its factor kept in ``geo.fac``:
+    ``(prob, geo, nc, A, base, rng)`` (``rng`` seeded with ``seed``, after :func:`_geometry`'s draws)."""
+    rng = np.random.default_rng(seed)
+    prob, geo, nc, Phi, A = _geometry(example, n_el, t_run, rng)
+    base = np.zeros(3 * nc, dtype=np.bool_)
+    base[:2 * nc if stick else nc] = True
+    ok, _x, _y = saddle_basis_solve(base, geo)
+    assert ok and geo.fac.info[0] == 1
+    return prob, geo, nc, A, base, rng
+
+
 # per point: stick, slide -, slide +, tangential only, open (over [P_N, P_H01, kappa_2])
 _KINDS = [(1, 1, 0), (1, 0, 0), (1, 1, 1), (0, 1, 0), (0, 0, 0)]
 
@@ -174,13 +187,9 @@ def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
     to 8 rows) are solved by the Woodbury update of that factor (it is kept: the stored row codes
     stay the first basis's), with the dense solution's accuracy and that of a fresh
     factorisation; a basis that differs in more rows than WOODBURY_MAX_ROWS is factorised anew."""
-    rng = np.random.default_rng(11)
-    prob, geo, nc, Phi, A = _geometry(example, n_el, t_run, rng)
+    prob, geo, nc, A, base, rng = _factorised(example, n_el, t_run, 11)
     b = prob.b
     fac = geo.fac
-    base = np.concatenate([np.ones(2 * nc, dtype=np.bool_), np.zeros(nc, dtype=np.bool_)])
-    ok, _x, _y = saddle_basis_solve(base, geo)
-    assert ok and fac.info[0] == 1
     codes = (fac.rowN.copy(), fac.rowT.copy())
     for _ in range(30):
         basis = base.copy()
@@ -220,26 +229,25 @@ def test_later_bases_of_a_step_solved_from_its_factor(example, n_el, t_run):
     assert np.count_nonzero(fac.rowN == 0) == n_open
 
 
-@pytest.mark.parametrize("example, n_el, t_run", CASES)
+@pytest.mark.parametrize("example, n_el, t_run", CASES + [("cepon2009_moreau.toml", 40, 0.03)])
 def test_update_columns_cached_per_factor(example, n_el, t_run):
     """The update's columns ``A0^-1 e_r`` are solved once per factor and row and reused: bases that
-    open the points one after another (two changed rows each, then back), through more rows than
-    the cache holds (it starts afresh when full), each against the dense solution."""
-    rng = np.random.default_rng(5)
-    prob, geo, nc, Phi, A = _geometry(example, n_el, t_run, rng)
+    open the points one after another from a basis of sliding points (two changed rows each;
+    sticking everywhere, the 40-element case's four points on an element entering a pulley
+    over-constrain it: a singular basis), then pairs of neighbours, through more rows than the cache
+    holds (it starts afresh when full), each against the dense solution."""
+    prob, geo, nc, A, base, _rng = _factorised(example, n_el, t_run, 5, stick=False)
     b = prob.b
     fac = geo.fac
-    base = np.concatenate([np.ones(2 * nc, dtype=np.bool_), np.zeros(nc, dtype=np.bool_)])
-    ok, _x, _y = saddle_basis_solve(base, geo)
-    assert ok and fac.info[0] == 1 and fac.info[4] == 0
+    assert fac.info[4] == 0
     seen = set()
     resets = 0
     for rnd in range(2):
         for i in range(nc):
             basis = base.copy()
-            basis[i] = basis[nc + i] = False  # point i open: both its rows change
+            basis[i] = False  # point i open: both its rows change (U_N = 0 -> P_N = 0, P_T = -mu P_N -> 0)
             if rnd == 1 and i + 1 < nc:
-                basis[i + 1] = basis[nc + i + 1] = False  # and its neighbour: one new, one cached pair
+                basis[i + 1] = False  # and its neighbour: one new, one cached pair
             F = np.flatnonzero(basis)
             ref = np.zeros(3 * nc)
             ref[F] = np.linalg.solve(A[np.ix_(F, F)], -b[F])
@@ -257,6 +265,8 @@ def test_update_columns_cached_per_factor(example, n_el, t_run):
             assert fac.info[4] == n_before + len(new)
             assert all(fac.slot_col[r] >= 0 for r in rows)
     assert resets >= 1 or 2 * nc <= WOODBURY_CACHE  # the full cache met where the rows outnumber it
+    if n_el == 40:
+        assert 2 * nc > WOODBURY_CACHE and resets >= 1  # the case that fills the cache
 
 
 def test_saddle_solve_rejects_unrepaired_basis():
