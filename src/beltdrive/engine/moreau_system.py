@@ -1,6 +1,6 @@
 """A system integrated by Moreau-Jean (:mod:`beltdrive.engine.moreau`): its settings, its stepper,
-and samples that record the last step's contact impulses / h (kept apart from the compiled
-module so that editing it does not invalidate the compiled kernels)."""
+and samples that record the mean contact impulses / h since the previous sample (the sample's
+contact part in one compiled call, :func:`_contact_sample`)."""
 
 from __future__ import annotations
 
@@ -111,8 +111,7 @@ def _contact_sample(con_all, con, pulleys_la, bodies, bs, E, Ed, last_pulley, la
     (:func:`~beltdrive.engine.output._wrap_angles` of the kinematics of every point near a pulley,
     ``con_all``: an edge point of the last step may no longer be a candidate at this state), set,
     the mean forces since the previous sample (impulses ``acc_PN``, ``acc_PT`` summed over ``dt``
-    s) [N] and per unit
-    length [N/m] (:func:`~beltdrive.engine.output._point_lengths` over the candidates of this
+    s) [N] and per unit length [N/m] (:func:`~beltdrive.engine.output._point_lengths` over the candidates of this
     state and those points), the relative tangential velocity at the end of the last step [m/s];
     and the hub forces (npul, 2) [N] (:func:`~beltdrive.engine.output._hub_forces`)."""
     kin = contact_kinematics(con_all, pulleys_la, bodies, bs, E, Ed)
