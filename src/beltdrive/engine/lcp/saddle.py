@@ -505,25 +505,22 @@ def _apply_inverse(geo, fac, R):
     return _border_solve(fac, R)
 
 
-@njit(**_JIT)
-def _rhs_into(out, geo, fac, rowN, rowT):
-    """The band's right-hand side of the row codes into ``out`` (na,), zero before: ``-b`` on the
-    velocity rows."""
-    nc = rowN.shape[0]
-    for i in range(nc):
-        if rowN[i] == 1:
-            out[fac.pos[i]] = -geo.b[i]
-        if rowT[i] == 1:
-            out[fac.pos[i] + 1] = -geo.b[nc + i]
-
-
 @njit(inline="always", **_JIT)
 def _slot_rhs(geo, i, s_, code):
-    """The band's right-hand side (:func:`_rhs_into`) at point i's slot ``s_`` (0: P_N, 1: P_T)
-    under the row code ``code``."""
+    """The band's right-hand side at point i's slot ``s_`` (0: P_N, 1: P_T) under the row code
+    ``code``: ``-b`` on a velocity row (code 1), else 0."""
     if code != 1:
         return 0.0
     return -geo.b[i] if s_ == 0 else -geo.b[geo.mu.shape[0] + i]
+
+
+@njit(**_JIT)
+def _rhs_into(out, geo, fac, rowN, rowT):
+    """The band's right-hand side of the row codes into ``out`` (na,) (:func:`_slot_rhs` at every
+    point's two slots)."""
+    for i in range(rowN.shape[0]):
+        out[fac.pos[i]] = _slot_rhs(geo, i, 0, rowN[i])
+        out[fac.pos[i] + 1] = _slot_rhs(geo, i, 1, rowT[i])
 
 
 @njit(**_JIT)
