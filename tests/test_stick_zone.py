@@ -81,7 +81,10 @@ def test_wrapped_points_lie_on_the_pulley_surface(run):
 
 def test_summary_carries_the_scatter_ratio(run):
     ratio = run.summary["pulleys"]["driver"]["stick_friction_scatter_ratio"]
-    assert ratio == pytest.approx(stick_friction_scatter(run.dataset(), 0, (0.05, 0.1))["ratio"], rel=1e-12)
+    sc = stick_friction_scatter(run.dataset(), 0, (0.05, 0.1))
+    assert ratio == pytest.approx(sc["ratio"], rel=1e-12)
+    core = run.summary["pulleys"]["driver"]["stick_friction_scatter_core_ratio"]
+    assert core == pytest.approx(sc["core_ratio"], rel=1e-12) and core <= ratio
     assert run.summary["pulleys"]["driven"]["stick_friction_scatter_ratio"] is not None
 
 
@@ -125,6 +128,50 @@ def test_scatter_metric_on_synthetic_samples():
     assert sc["f_T_p05_N_m"] < 0.0 < sc["f_T_p95_N_m"]
     # no sticking sample: None
     assert stick_friction_scatter(ds.assign(contact_set=ds["contact_set"] * 0 + 2), 0, (0.1, 0.4))["ratio"] is None
+
+
+def test_core_scatter_leaves_out_the_last_point_spacing():
+    """The diagnostic beside the ratio: the zone without its last contact-point spacing, where the
+    friction of the last sticking points rises towards mu f_N.  The spacing is L/2 of the
+    stretched belt (points 1/4, 3/4) over R: here a 1 m belt of 20 elements at the tension
+    f_N R = 80 N (EA = 1e4 N), computed below from the force law T = EA lam (lam^2 - 1)/2."""
+    import xarray as xr
+
+    drive = _drive()
+    ang = np.arange(0.0, 180.5, 0.5)
+    n_t = 4
+    time = np.linspace(0.0, 0.3, n_t)
+    R, EA, L = 0.08, 1e4, 0.05
+    lam = max(r.real for r in np.roots([EA / 2, 0.0, -EA / 2, -1000.0 * R]) if abs(r.imag) < 1e-12)
+    spacing = np.degrees(0.5 * L * lam / R)
+    assert 17.5 < spacing < 18.5
+    sets = np.where(ang < 100.25, SET_STICKING, 2)[None, :].repeat(n_t, 0)
+    rng = np.random.default_rng(5)
+    fT = rng.normal(0.0, 30.0, (n_t, ang.size))
+    ramp = (ang >= 100.0 - spacing) & (ang < 100.25)
+    fT[:, ramp] += 8e3 * (ang[ramp] - (100.0 - spacing)) / spacing  # the last point's rise
+    fT[:, ang > 100.25] = 8e3
+    fN = np.full((n_t, ang.size), 1000.0)
+    ds = xr.Dataset({
+        "contact_pulley": (("time", "cp"), np.zeros((n_t, ang.size), dtype=int)),
+        "contact_wrap_angle_rad": (("time", "cp"), np.radians(ang)[None, :].repeat(n_t, 0)),
+        "contact_set": (("time", "cp"), sets),
+        "f_N_N_m": (("time", "cp"), fN),
+        "f_T_N_m": (("time", "cp"), fT),
+        "gT_dot_m_s": (("time", "cp"), np.zeros((n_t, ang.size))),
+        "bp_x_m": (("bp",), np.arange(20) * L),
+    }, coords={"time": time}, attrs={"drive_json": drive.model_dump_json()})
+    sc = stick_friction_scatter(ds, 0, (0.0, 0.3))
+    assert sc["zone_deg"][1] == pytest.approx(100.0, abs=1e-6)
+    assert sc["point_spacing_deg"] == pytest.approx(spacing, rel=1e-9)
+    assert sc["core_zone_deg"] == pytest.approx([30.0, 100.0 - spacing], rel=1e-9)
+    core = (np.degrees(np.radians(ang)) >= 30.0) & (np.degrees(np.radians(ang)) < 100.0 - spacing)
+    assert sc["core_std_N_m"] == pytest.approx(np.std(fT[:, core]), rel=1e-12)
+    assert sc["core_ratio"] == pytest.approx(np.std(fT[:, core]) / 1000.0, rel=1e-12)
+    assert sc["core_ratio"] < 0.04 < 0.5 < sc["ratio"]  # the rise dominates the ratio, not the core
+    # without the drive (or its belt points) the diagnostic is absent
+    bare = stick_friction_scatter(ds.drop_vars("bp_x_m"), 0, (0.0, 0.3))
+    assert bare["core_ratio"] is None and bare["ratio"] == pytest.approx(sc["ratio"])
 
 
 def _moreau_drive():

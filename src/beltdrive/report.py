@@ -85,7 +85,7 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
 
 def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
                            start_deg: float = STICK_ZONE_START_DEG,
-                           min_fraction: float = STICK_ZONE_MIN_FRACTION) -> dict:
+                           min_fraction: float = STICK_ZONE_MIN_FRACTION, drive=None) -> dict:
     """Scatter of the friction force of the sticking points in the stick zone of one pulley.
 
     The stick zone runs from ``start_deg`` of wrap to the lower edge of the first angular bin
@@ -96,10 +96,21 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     (``ratio``); also the mean, the 5 % and 95 % quantiles of ``f_T`` and the number of samples.
     In the steady state of creep theory the stick zone carries no friction: ratio 0.  Every
     value is None when the zone holds no sticking sample.
+
+    A diagnostic beside it (README, *Stick-zone friction*): the same standard deviation and
+    ratio over the zone without its last contact-point spacing (``core_zone_deg``,
+    ``core_std_N_m``, ``core_ratio``; ``point_spacing_deg`` the largest wrap angle between two
+    neighbouring points of ``contact.points`` on the stretched belt, L x gap x lambda / R, with
+    lambda the stretch at the tension f_N R).  The last sticking point before the slip zone
+    stands for a belt length that straddles the stick/slip boundary: its friction per unit
+    length rises from about 0 to mu f_N while it still sticks (the discrete form of creep
+    theory's jump), and ``ratio`` counts it.  None where the zone is shorter than a spacing, or
+    without the drive (``drive``, or the results file's ``drive_json``) or the belt points.
     """
     z = zones_along_wrap(ds, pulley_index, window)
     out = {"zone_deg": None, "samples": 0, "std_N_m": None, "ratio": None, "f_T_mean_N_m": None,
-           "f_T_p05_N_m": None, "f_T_p95_N_m": None, "f_N_mean_N_m": None}
+           "f_T_p05_N_m": None, "f_T_p95_N_m": None, "f_N_mean_N_m": None, "point_spacing_deg": None,
+           "core_zone_deg": None, "core_std_N_m": None, "core_ratio": None}
     edges = np.asarray(z["edges_deg"])
     if edges.size == 0:
         return out
@@ -128,7 +139,33 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     out.update({"std_N_m": std, "ratio": std / mean_N if mean_N > 0 else None,
                 "f_T_mean_N_m": float(np.mean(fT)), "f_T_p05_N_m": float(np.quantile(fT, 0.05)),
                 "f_T_p95_N_m": float(np.quantile(fT, 0.95)), "f_N_mean_N_m": mean_N})
+    spacing = _point_spacing_deg(ds, pulley_index, mean_N, drive)
+    if spacing is not None:
+        out["point_spacing_deg"] = spacing
+        core = take & (ang < end - spacing)
+        if end - spacing > start_deg and core.any():
+            c_std = float(np.std(sel["f_T_N_m"].values[core]))
+            c_N = float(np.mean(sel["f_N_N_m"].values[core]))
+            out.update({"core_zone_deg": [start_deg, end - spacing], "core_std_N_m": c_std,
+                        "core_ratio": c_std / c_N if c_N > 0 else None})
     return out
+
+
+def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive=None) -> float | None:
+    """Largest wrap angle [deg] between two neighbouring points of ``contact.points`` of a belt
+    wrapped at the tension ``f_N R`` (``f_N`` [N/m]) around pulley ``pulley_index``; None
+    without the drive or the recorded belt points."""
+    if drive is None and "drive_json" in ds.attrs:
+        drive = _drive_of(ds)
+    if drive is None or "bp_x_m" not in ds.variables or ds["bp_x_m"].size < 2 or f_N <= 0:
+        return None
+    R = drive.pulleys[pulley_index].radius_m
+    EA = drive.belt.youngs_modulus_Pa * drive.belt.area_m2
+    x = np.asarray(ds["bp_x_m"].values, dtype=float)
+    L = float(x[1] - x[0]) * x.size / drive.belt.elements  # natural element length (uniform points)
+    pts = np.sort(np.mod(np.asarray(drive.contact.points, dtype=float), 1.0))
+    gap = float(np.max(np.diff(np.r_[pts, pts[0] + 1.0]))) if pts.size else 1.0
+    return float(np.degrees(gap * L * stretch_from_tension(EA, f_N * R) / R))
 
 
 def _drive_of(ds):
@@ -259,6 +296,10 @@ def format_report(rep: dict) -> str:
                          f"std {sc['std_N_m']:.4g} N/m, ratio to f_N {sc['ratio']:.4g} "
                          f"(mean f_N {sc['f_N_mean_N_m']:.4g} N/m, 5-95 % f_T "
                          f"[{sc['f_T_p05_N_m']:.4g}, {sc['f_T_p95_N_m']:.4g}] N/m, {sc['samples']} samples)")
+            if sc.get("core_ratio") is not None:
+                lines.append(f"    without the last point spacing ({sc['point_spacing_deg']:.1f} deg), "
+                             f"{sc['core_zone_deg'][0]:.0f}-{sc['core_zone_deg'][1]:.0f} deg: std "
+                             f"{sc['core_std_N_m']:.4g} N/m, ratio {sc['core_ratio']:.4g}")
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
     if "energy_balance" in rep:

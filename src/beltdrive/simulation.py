@@ -282,7 +282,7 @@ class _Run:
         outcome = RunOutcome(system=sysm, recorder=self.rec, integration=res, summary=summary)
         if sysm.has_contact:
             with self._window_dataset(summary) as ds:
-                add_stick_friction_scatter(summary, ds)
+                add_stick_friction_scatter(summary, ds, self.drive)
         if getattr(sysm, "records_energy", False):
             with self._window_dataset(summary, whole=True) as ds:
                 add_energy_balance(summary, ds)
@@ -325,23 +325,27 @@ def _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat) -> RunOutcome:
     outcome = RunOutcome(system=sysm, recorder=rec, integration=res, summary=summary)
     ds = outcome.dataset()
     if sysm.contact is not None:
-        add_stick_friction_scatter(summary, ds)
+        add_stick_friction_scatter(summary, ds, drive)
     if out_dir is not None:
         write_results(out_dir, ds, summary)
     return outcome
 
 
-def add_stick_friction_scatter(summary: dict, ds) -> None:
+def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) -> None:
     """``pulleys.NAME.stick_friction_scatter_ratio`` of ``summary.json``: the stick-zone friction
     scatter of :func:`beltdrive.report.stick_friction_scatter` over the summary's window (None
-    where the window holds no sticking sample of that pulley's stick zone)."""
+    where the window holds no sticking sample of that pulley's stick zone), and beside it
+    ``stick_friction_scatter_core_ratio``, the same without the zone's last contact-point
+    spacing (its ``core_ratio``)."""
     from .report import stick_friction_scatter
 
     if ds.sizes.get("time", 0) == 0 or "contact_set" not in ds:
         return
     window = tuple(summary["window_s"])
     for k, name in enumerate(summary["pulleys"]):
-        summary["pulleys"][name]["stick_friction_scatter_ratio"] = _f(stick_friction_scatter(ds, k, window)["ratio"])
+        sc = stick_friction_scatter(ds, k, window, drive=drive)
+        summary["pulleys"][name]["stick_friction_scatter_ratio"] = _f(sc["ratio"])
+        summary["pulleys"][name]["stick_friction_scatter_core_ratio"] = _f(sc["core_ratio"])
 
 
 def add_energy_balance(summary: dict, ds) -> None:
