@@ -185,7 +185,9 @@ def _moreau_drive():
 
 @pytest.mark.xfail(strict=True, reason="issue 13, open: Moreau-Jean freezes an antisymmetric friction couple "
                                        "into the stick zone (the x = L/4 and 3L/4 points of each element "
-                                       "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.20, measured)")
+                                       "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.21, measured), left by the "
+                                       "node points of the entering elements, dropped while they stick "
+                                       "(without them, wrap_edge_points = [], 0.13)")
 def test_stick_zone_of_a_free_running_belt_carries_no_friction_with_moreau_jean():
     """Every integrator must meet the stick-zone target (issue 13); Moreau-Jean does not yet.
     Strict: the day it does, this test fails and the mark must go."""
