@@ -29,7 +29,7 @@ import numpy as np
 
 from .engine.constants import SET_STICKING
 from .geometry import stretch_from_tension
-from .model import parse_drive
+from .model import Drive, parse_drive
 from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "format_report"]
@@ -85,7 +85,7 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
 
 def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
                            start_deg: float = STICK_ZONE_START_DEG,
-                           min_fraction: float = STICK_ZONE_MIN_FRACTION, drive=None) -> dict:
+                           min_fraction: float = STICK_ZONE_MIN_FRACTION, drive: Drive | None = None) -> dict:
     """Scatter of the friction force of the sticking points in the stick zone of one pulley.
 
     The stick zone runs from ``start_deg`` of wrap to the lower edge of the first angular bin
@@ -151,7 +151,7 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     return out
 
 
-def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive=None) -> float | None:
+def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive: Drive | None = None) -> float | None:
     """Largest wrap angle [deg] between two neighbouring points of ``contact.points`` of a belt
     wrapped at the tension ``f_N R`` (``f_N`` [N/m]) around pulley ``pulley_index``; None
     without the drive or the recorded belt points."""
