@@ -1,0 +1,215 @@
+"""When is the stick-zone friction of a contact point set? (issue 13)
+
+Runs a drive (default ``examples/cepon2009_steady.toml``, RK4) with outputs every
+``--output-interval`` seconds and 8 recorded belt points per element, then follows every
+passage of every contact point of ``contact.points`` over each pulley that starts after
+``--from`` and reaches 80 deg of wrap:
+
+* its *frozen* friction: the mean of f_T [N/m] over its samples at 40-80 deg of wrap (kept only
+  when it sticks in at least 95 % of them);
+* its *lock-in*: the first sample from which the point and its two neighbouring points of
+  ``contact.points`` stick without a break until 40 deg of wrap (the latest of the three);
+* the tension step across it, ``-(T_ahead - T_behind) / ds``: the axial force of the belt
+  half-way to its neighbour ahead minus half-way to its neighbour behind (linear
+  interpolation between the recorded belt points), over the stretched distance ds between
+  those two places. A sticking point carries, in a quasi-static belt, exactly this friction.
+
+It prints, per pulley, the correlation r and the least-squares slope of the frozen friction on
+the tension step evaluated at the point's landing and at times around its lock-in, for each
+position of ``contact.points`` on the element. r near 1 at lock-in and near 0 at landing says
+that the stick zone keeps the tension steps of the landing stretch at the moment it locks,
+not those the span brings. Too long for the test suite (a 1.35 s run: about 40 s of RK4 on one
+core, and 0.3 GB of results).
+
+    OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/stick_lockin.py [--drive FILE]
+        [--elements N] [--t-end 1.35] [--from 0.9] [--out /tmp/stick_lockin] [--json FILE]
+        [--reuse]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import tomllib  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from beltdrive.engine.build import contact_points  # noqa: E402
+from beltdrive.engine.constants import SET_STICKING  # noqa: E402
+from beltdrive.geometry import stretch_from_tension  # noqa: E402
+from beltdrive.model import parse_drive  # noqa: E402
+from beltdrive.simulation import simulate  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "cepon2009_steady.toml"
+#: the frozen friction is the mean over this wrap-angle range [deg]
+FROZEN_DEG = (40.0, 80.0)
+#: times relative to the lock-in at which the tension step is evaluated [s]
+LOCKIN_OFFSETS_S = (-1e-3, -5e-4, -2e-4, 0.0, 5e-4, 2e-3, 5e-3)
+
+
+def dense_drive(path: Path, elements: int | None, t_end: float, dt_out: float):
+    data = tomllib.loads(path.read_text())
+    if elements is not None:
+        data["belt"]["elements"] = elements
+    data["solver"]["t_end_s"] = t_end
+    data["solver"]["output_interval_s"] = dt_out
+    data.setdefault("output", {})
+    data["output"]["belt_points_per_element"] = 8
+    data["output"]["window_s"] = [min(1.0, 0.75 * t_end), t_end]
+    return parse_drive(data, name=data.get("name", path.stem))
+
+
+def _passes(rows: np.ndarray, max_gap: int) -> list[np.ndarray]:
+    """Runs of sample indices with gaps of at most ``max_gap`` samples."""
+    if rows.size == 0:
+        return []
+    return np.split(rows, np.flatnonzero(np.diff(rows) > max_gap) + 1)
+
+
+def analyse(ds, drive, t_from: float) -> dict:
+    t = ds["time"].values
+    dt = float(np.median(np.diff(t)))
+    cpul = ds["contact_pulley"].values
+    ang = np.degrees(ds["contact_wrap_angle_rad"].values)
+    cset = ds["contact_set"].values
+    fT = ds["f_T_N_m"].values
+    fN = ds["f_N_N_m"].values
+    bpx = ds["bp_x_m"].values
+    N = ds["axial_force_N"].values
+    n_el = drive.belt.elements
+    elem, xi, always = contact_points(drive.contact.points, drive.contact.wrap_edge_points, n_el)
+    L0 = (bpx[1] - bpx[0]) * 8.0  # natural element length: 8 recorded points per element
+    Ltot = n_el * L0
+    X = (elem + xi) * L0
+    EA = drive.belt.youngs_modulus_Pa * drive.belt.area_m2
+    order = np.flatnonzero(always)[np.argsort(X[always])]  # the points of contact.points by X
+    nxt = {int(order[i]): int(order[(i + 1) % order.size]) for i in range(order.size)}
+    prv = {int(order[i]): int(order[i - 1]) for i in range(order.size)}
+    xp = np.concatenate([bpx - Ltot, bpx, bpx + Ltot])
+    gap = max(2, int(round(3e-3 / dt)))  # a lift-off of up to 3 ms belongs to the same passage
+
+    def tension(i: int, x: float) -> float:
+        return float(np.interp(x % Ltot, xp, np.tile(N[i], 3)))
+
+    def step(i: int, p: int, ahead_sign: float) -> float:
+        """-(T_ahead - T_behind) / ds across point p at sample i (ahead in the running direction)."""
+        half_next = 0.5 * ((X[nxt[p]] - X[p]) % Ltot)
+        half_prev = 0.5 * ((X[p] - X[prv[p]]) % Ltot)
+        xa, xb = (X[p] + half_next, X[p] - half_prev) if ahead_sign > 0 else (X[p] - half_prev, X[p] + half_next)
+        Ta, Tb = tension(i, xa), tension(i, xb)
+        lam = stretch_from_tension(EA, 0.5 * (Ta + Tb))
+        return -(Ta - Tb) / ((half_next + half_prev) * lam)
+
+    def locked_from(q: int, k: int, lo: int, hi: int) -> int | None:
+        """First sample from which q sticks on pulley k without a break until 40 deg (its pass in lo..hi)."""
+        rows = np.flatnonzero(cpul[lo:hi, q] == k) + lo
+        for s in _passes(rows, gap):
+            a = ang[s, q]
+            if a.max() < FROZEN_DEG[0]:
+                continue
+            upto = s[a <= FROZEN_DEG[0]]
+            if upto.size == 0:
+                return None
+            bad = np.flatnonzero(cset[upto, q] != SET_STICKING)
+            return int(upto[bad[-1] + 1]) if bad.size else int(upto[0])
+        return None
+
+    out = {}
+    names = [str(n) for n in ds["pulley"].values]
+    i_from = int(np.searchsorted(t, t_from))
+    for k, name in enumerate(names):
+        # running direction along X: + when the point ahead in X has the larger wrap angle
+        both = (cpul[:, order[0]] == k) & (cpul[:, order[1]] == k)
+        sgn = float(np.sign(np.nanmean(ang[both, order[1]] - ang[both, order[0]]))) if both.any() else 1.0
+        ahead = nxt if sgn > 0 else prv
+        behind = prv if sgn > 0 else nxt
+        recs = []
+        for p in order:
+            p = int(p)
+            for s in _passes(np.flatnonzero(cpul[:, p] == k), gap):
+                a = ang[s, p]
+                if s[0] < i_from or a.min() > 10.0 or a.max() < FROZEN_DEG[1]:
+                    continue
+                mid = s[(a >= FROZEN_DEG[0]) & (a <= FROZEN_DEG[1])]
+                if mid.size == 0 or np.mean(cset[mid, p] == SET_STICKING) < 0.95:
+                    continue
+                lo, hi = max(0, s[0] - int(0.02 / dt)), s[-1]
+                locks = [locked_from(q, k, lo, hi) for q in (behind[p], p, ahead[p])]
+                if any(v is None for v in locks):
+                    continue
+                li = max(locks)
+                rec = {"xi": float(xi[p]), "frozen": float(fT[mid, p].mean()), "fN": float(fN[mid, p].mean()),
+                       "lock_deg": float(ang[li, p]), "landing": step(s[0], p, sgn)}
+                for o in LOCKIN_OFFSETS_S:
+                    j = li + int(round(o / dt))
+                    rec[o] = step(j, p, sgn) if 0 <= j < t.size else np.nan
+                recs.append(rec)
+        if not recs:
+            out[name] = {"passages": 0}
+            continue
+        fr = np.array([r["frozen"] for r in recs])
+        res = {"passages": len(recs), "frozen_std_N_m": float(fr.std()), "mean_fN_N_m": float(np.mean([r["fN"] for r in recs])),
+               "lock_deg_mean": float(np.mean([r["lock_deg"] for r in recs])),
+               "lock_deg_range": [float(min(r["lock_deg"] for r in recs)), float(max(r["lock_deg"] for r in recs))],
+               "by_position": {}}
+        for x in sorted({r["xi"] for r in recs}):
+            sel = [r for r in recs if r["xi"] == x]
+            f = np.array([r["frozen"] for r in sel])
+            row = {"n": len(sel), "frozen_mean_N_m": float(f.mean()), "frozen_std_N_m": float(f.std())}
+            for key in ["landing", *LOCKIN_OFFSETS_S]:
+                g = np.array([r[key] for r in sel])
+                ok = np.isfinite(g)
+                if ok.sum() > 3 and g[ok].std() > 0:
+                    row[str(key)] = {"r": float(np.corrcoef(f[ok], g[ok])[0, 1]), "slope": float(np.polyfit(g[ok], f[ok], 1)[0])}
+            res["by_position"][str(x)] = row
+        out[name] = res
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--drive", type=Path, default=EXAMPLE)
+    ap.add_argument("--elements", type=int)
+    ap.add_argument("--t-end", type=float, default=1.35)
+    ap.add_argument("--from", dest="t_from", type=float, default=0.9, help="first landing time analysed [s]")
+    ap.add_argument("--output-interval", type=float, default=5e-5)
+    ap.add_argument("--out", type=Path, default=Path("/tmp/stick_lockin"))
+    ap.add_argument("--reuse", action="store_true", help="analyse the results already in --out")
+    ap.add_argument("--json", type=Path)
+    a = ap.parse_args(argv)
+    import xarray as xr
+
+    drive = dense_drive(a.drive, a.elements, a.t_end, a.output_interval)
+    if not a.reuse:
+        simulate(drive, out_dir=a.out, progress=False)
+    with xr.open_dataset(a.out / "results.nc") as ds:
+        res = analyse(ds.load(), drive, a.t_from)
+    keys = ["landing", *LOCKIN_OFFSETS_S]
+    head = ["landing"] + [f"lock-in {1e3 * o:+g} ms" for o in LOCKIN_OFFSETS_S]
+    for name, r in res.items():
+        if not r["passages"]:
+            print(f"{name}: no passage to analyse")
+            continue
+        print(f"\n{name}: {r['passages']} passages, frozen f_T std {r['frozen_std_N_m']:.0f} N/m "
+              f"(/ mean f_N {r['mean_fN_N_m']:.0f} N/m = {r['frozen_std_N_m'] / r['mean_fN_N_m']:.3f}); "
+              f"lock-in at {r['lock_deg_mean']:.1f} deg of wrap ({r['lock_deg_range'][0]:.1f}-{r['lock_deg_range'][1]:.1f})")
+        print("| point | n | frozen mean, std [N/m] | " + " | ".join(head) + " |")
+        print("|---" * (3 + len(head)) + "|")
+        for x, row in r["by_position"].items():
+            cells = [f"r {row[str(k)]['r']:+.2f}, slope {row[str(k)]['slope']:+.2f}" if str(k) in row else "-" for k in keys]
+            print(f"| {x} | {row['n']} | {row['frozen_mean_N_m']:+.0f}, {row['frozen_std_N_m']:.0f} | " + " | ".join(cells) + " |")
+    if a.json:
+        a.json.write_text(json.dumps({"drive": str(a.drive), "elements": drive.belt.elements, "t_end_s": a.t_end,
+                                      "from_s": a.t_from, "pulleys": res}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
