@@ -23,7 +23,7 @@ core, and 0.3 GB of results).
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/stick_lockin.py [--drive FILE]
         [--elements N] [--t-end 1.35] [--from 0.9] [--out /tmp/stick_lockin] [--json FILE]
-        [--reuse]
+        [--reuse] [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -169,8 +169,59 @@ def analyse(ds, drive, t_from: float) -> dict:
                 if ok.sum() > 3 and g[ok].std() > 0:
                     row[str(key)] = {"r": float(np.corrcoef(f[ok], g[ok])[0, 1]), "slope": float(np.polyfit(g[ok], f[ok], 1)[0])}
             res["by_position"][str(x)] = row
+        res["_records"] = recs  # for --plot, not written to --json
         out[name] = res
     return out
+
+
+def plot(ds, res: dict, t_from: float, path: Path, title: str) -> None:
+    """Per pulley: the sticking samples' f_T along the wrap with the lock-in range, and the frozen
+    friction against the tension step at landing and at lock-in."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [str(n) for n in ds["pulley"].values]
+    sel = ds.sel(time=slice(t_from, None))
+    fig, axes = plt.subplots(len(names), 2, figsize=(11, 3.6 * len(names)), squeeze=False)
+    for k, name in enumerate(names):
+        r = res.get(name, {})
+        on = (sel["contact_pulley"].values == k) & (sel["contact_set"].values == SET_STICKING)
+        a = np.degrees(sel["contact_wrap_angle_rad"].values[on])
+        f = sel["f_T_N_m"].values[on]
+        ax = axes[k, 0]
+        ax.plot(a, f, ",", color="tab:green", alpha=0.5)
+        if r.get("passages"):
+            lo, hi = r["lock_deg_range"]
+            ax.axvspan(lo, hi, color="0.85", zorder=0, label=f"lock-in {lo:.0f}-{hi:.0f} deg")
+            ax.axvline(r["lock_deg_mean"], color="0.4", lw=1, label=f"mean lock-in {r['lock_deg_mean']:.1f} deg")
+        ax.axvspan(*FROZEN_DEG, color="tab:blue", alpha=0.08, label="frozen value: mean over 40-80 deg")
+        ax.set_xlabel("wrap angle [deg]")
+        ax.set_ylabel("friction f_T of sticking points [N/m]")
+        ax.set_title(f"{name}: sticking samples, t >= {t_from:g} s")
+        ax.legend(loc="upper left", fontsize=8)
+        ax = axes[k, 1]
+        recs = r.get("_records", [])
+        if recs:
+            lim = 0.0
+            for x, c_land, c_lock in zip(sorted({q["xi"] for q in recs}), ("0.45", "0.75"), ("tab:red", "tab:orange")):
+                qs = [q for q in recs if q["xi"] == x]
+                fr = np.array([q["frozen"] for q in qs])
+                land = np.array([q["landing"] for q in qs])
+                lock = np.array([q[0.0] for q in qs])
+                ax.plot(land, fr, "o", ms=3, color=c_land, label=f"x = {x:g} L at landing (r {np.corrcoef(land, fr)[0, 1]:+.2f})")
+                ax.plot(lock, fr, "o", ms=3, color=c_lock, label=f"x = {x:g} L at lock-in (r {np.corrcoef(lock, fr)[0, 1]:+.2f})")
+                lim = max(lim, float(np.nanmax(np.abs(np.concatenate([fr, lock])))))
+            ax.plot([-lim, lim], [-lim, lim], "k--", lw=0.8, label="frozen = step")
+        ax.set_xlabel("tension step -(T_ahead - T_behind)/ds [N/m]")
+        ax.set_ylabel("frozen friction [N/m]")
+        ax.set_title(f"{name}: frozen friction of each passage")
+        ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main(argv=None) -> int:
@@ -183,6 +234,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("/tmp/stick_lockin"))
     ap.add_argument("--reuse", action="store_true", help="analyse the results already in --out")
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--plot", type=Path, help="write the figure (PNG) here")
     a = ap.parse_args(argv)
     import xarray as xr
 
@@ -190,7 +242,10 @@ def main(argv=None) -> int:
     if not a.reuse:
         simulate(drive, out_dir=a.out, progress=False)
     with xr.open_dataset(a.out / "results.nc") as ds:
-        res = analyse(ds.load(), drive, a.t_from)
+        ds = ds.load()
+        res = analyse(ds, drive, a.t_from)
+        if a.plot:
+            plot(ds, res, a.t_from, a.plot, f"{a.drive.name}, {drive.belt.elements} elements, {drive.solver.integrator}")
     keys = ["landing", *LOCKIN_OFFSETS_S]
     head = ["landing"] + [f"lock-in {1e3 * o:+g} ms" for o in LOCKIN_OFFSETS_S]
     for name, r in res.items():
@@ -206,8 +261,9 @@ def main(argv=None) -> int:
             cells = [f"r {row[str(k)]['r']:+.2f}, slope {row[str(k)]['slope']:+.2f}" if str(k) in row else "-" for k in keys]
             print(f"| {x} | {row['n']} | {row['frozen_mean_N_m']:+.0f}, {row['frozen_std_N_m']:.0f} | " + " | ".join(cells) + " |")
     if a.json:
+        pulleys = {n: {k: v for k, v in r.items() if k != "_records"} for n, r in res.items()}
         a.json.write_text(json.dumps({"drive": str(a.drive), "elements": drive.belt.elements, "t_end_s": a.t_end,
-                                      "from_s": a.t_from, "pulleys": res}, indent=1))
+                                      "from_s": a.t_from, "pulleys": pulleys}, indent=1))
     return 0
 
 
