@@ -18,7 +18,9 @@ It prints, per pulley, the correlation r and the least-squares slope of the froz
 the tension step evaluated at the point's landing and at times around its lock-in, for each
 position of ``contact.points`` on the element. r near 1 at lock-in and near 0 at landing says
 that the stick zone keeps the tension steps of the landing stretch at the moment it locks,
-not those the span brings. Too long for the test suite (a 1.35 s run: about 40 s of RK4 on one
+not those the span brings. (``benchmarks/stick_zone_study.py`` looks at a finished run from the
+friction side: where along the entry a passage's held value is set, and its correlations with
+gaps and set switches.) Too long for the test suite (a 1.35 s run: about 40 s of RK4 on one
 core, and 0.3 GB of results).
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/stick_lockin.py [--drive FILE]

@@ -88,11 +88,24 @@ def test_summary_carries_the_scatter_ratio(run):
     assert run.summary["pulleys"]["driven"]["stick_friction_scatter_ratio"] is not None
 
 
+def _wrap_samples(time, ang_deg, sets, fN, fT):
+    """Contact samples of one pulley (index 0) at fixed wrap angles [deg], as results.nc holds them."""
+    import xarray as xr
+
+    n_t = len(time)
+    return xr.Dataset({
+        "contact_pulley": (("time", "cp"), np.zeros((n_t, ang_deg.size), dtype=int)),
+        "contact_wrap_angle_rad": (("time", "cp"), np.radians(ang_deg)[None, :].repeat(n_t, 0)),
+        "contact_set": (("time", "cp"), sets),
+        "f_N_N_m": (("time", "cp"), fN),
+        "f_T_N_m": (("time", "cp"), fT),
+        "gT_dot_m_s": (("time", "cp"), np.zeros((n_t, ang_deg.size))),
+    }, coords={"time": time})
+
+
 def test_scatter_metric_on_synthetic_samples():
     """Stick zone from 30 deg to the first bin where fewer than 90 % of the samples stick; only
     sticking samples of the window count; ratio = std(f_T) / mean(f_N) over them."""
-    import xarray as xr
-
     ang = np.arange(0.0, 180.5, 0.5)  # 361 points, 36 bins of 5 deg
     n_t = 5
     time = np.linspace(0.0, 0.4, n_t)
@@ -106,14 +119,7 @@ def test_scatter_metric_on_synthetic_samples():
     fN = np.full((n_t, ang.size), 1000.0)
     fN[:, ang < 40.0] = 2000.0
     fT[0] = 1e6  # outside the window
-    ds = xr.Dataset({
-        "contact_pulley": (("time", "cp"), np.zeros((n_t, ang.size), dtype=int)),
-        "contact_wrap_angle_rad": (("time", "cp"), np.radians(ang)[None, :].repeat(n_t, 0)),
-        "contact_set": (("time", "cp"), sets),
-        "f_N_N_m": (("time", "cp"), fN),
-        "f_T_N_m": (("time", "cp"), fT),
-        "gT_dot_m_s": (("time", "cp"), np.zeros((n_t, ang.size))),
-    }, coords={"time": time})
+    ds = _wrap_samples(time, ang, sets, fN, fT)
     sc = stick_friction_scatter(ds, 0, (0.1, 0.4))
     assert sc["zone_deg"][0] == 30.0 and sc["zone_deg"][1] == pytest.approx(100.0, abs=1e-6)
     a = np.degrees(np.radians(ang))  # the angles as the results file holds them (radians)
@@ -135,8 +141,6 @@ def test_core_scatter_leaves_out_the_last_point_spacing():
     friction of the last sticking points rises towards mu f_N.  The spacing is L/2 of the
     stretched belt (points 1/4, 3/4) over R: here a 1 m belt of 20 elements at the tension
     f_N R = 80 N (EA = 1e4 N), computed below from the force law T = EA lam (lam^2 - 1)/2."""
-    import xarray as xr
-
     drive = _drive()
     ang = np.arange(0.0, 180.5, 0.5)
     n_t = 4
@@ -152,15 +156,8 @@ def test_core_scatter_leaves_out_the_last_point_spacing():
     fT[:, ramp] += 8e3 * (ang[ramp] - (100.0 - spacing)) / spacing  # the last point's rise
     fT[:, ang > 100.25] = 8e3
     fN = np.full((n_t, ang.size), 1000.0)
-    ds = xr.Dataset({
-        "contact_pulley": (("time", "cp"), np.zeros((n_t, ang.size), dtype=int)),
-        "contact_wrap_angle_rad": (("time", "cp"), np.radians(ang)[None, :].repeat(n_t, 0)),
-        "contact_set": (("time", "cp"), sets),
-        "f_N_N_m": (("time", "cp"), fN),
-        "f_T_N_m": (("time", "cp"), fT),
-        "gT_dot_m_s": (("time", "cp"), np.zeros((n_t, ang.size))),
-        "bp_x_m": (("bp",), np.arange(20) * L),
-    }, coords={"time": time}, attrs={"drive_json": drive.model_dump_json()})
+    ds = _wrap_samples(time, ang, sets, fN, fT).assign(bp_x_m=(("bp",), np.arange(20) * L))
+    ds.attrs["drive_json"] = drive.model_dump_json()
     sc = stick_friction_scatter(ds, 0, (0.0, 0.3))
     assert sc["zone_deg"][1] == pytest.approx(100.0, abs=1e-6)
     assert sc["point_spacing_deg"] == pytest.approx(spacing, rel=1e-9)
