@@ -57,6 +57,8 @@ LOCKIN_OFFSETS_S = (-1e-3, -5e-4, -2e-4, 0.0, 5e-4, 2e-3, 5e-3)
 
 
 def dense_drive(path: Path, elements: int | None, t_end: float, dt_out: float):
+    """The drive file at ``path`` with outputs every ``dt_out`` [s] and 8 belt points per element
+    up to ``t_end`` [s] (window: its last quarter, from 1 s at the latest), optionally re-meshed."""
     data = tomllib.loads(path.read_text())
     if elements is not None:
         data["belt"]["elements"] = elements
@@ -76,6 +78,10 @@ def _passes(rows: np.ndarray, max_gap: int) -> list[np.ndarray]:
 
 
 def analyse(ds, drive, t_from: float) -> dict:
+    """Per pulley name: the passages after ``t_from`` [s] of the points of ``contact.points`` in
+    the results ``ds`` of ``drive`` (:func:`dense_drive`), their frozen friction's spread, their
+    lock-in angles, and per point position the correlation and slope of the frozen friction on
+    the tension step at landing and around lock-in (``by_position``); ``_records`` the passages."""
     t = ds["time"].values
     dt = float(np.median(np.diff(t)))
     cpul = ds["contact_pulley"].values
