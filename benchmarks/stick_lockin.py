@@ -24,7 +24,7 @@ gaps and set switches.) Too long for the test suite (a 1.35 s run: about 40 s of
 core, and 0.3 GB of results).
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/stick_lockin.py [--drive FILE]
-        [--elements N] [--t-end 1.35] [--from 0.9] [--out /tmp/stick_lockin] [--json FILE]
+        [--elements N] [--step S] [--t-end 1.35] [--from 0.9] [--out /tmp/stick_lockin] [--json FILE]
         [--reuse] [--plot FILE.png]
 """
 
@@ -56,12 +56,15 @@ FROZEN_DEG = (40.0, 80.0)
 LOCKIN_OFFSETS_S = (-1e-3, -5e-4, -2e-4, 0.0, 5e-4, 2e-3, 5e-3)
 
 
-def dense_drive(path: Path, elements: int | None, t_end: float, dt_out: float):
+def dense_drive(path: Path, elements: int | None, t_end: float, dt_out: float, step: float | None = None):
     """The drive file at ``path`` with outputs every ``dt_out`` [s] and 8 belt points per element
-    up to ``t_end`` [s] (window: its last quarter, from 1 s at the latest), optionally re-meshed."""
+    up to ``t_end`` [s] (window: its last quarter, from 1 s at the latest), optionally re-meshed
+    and with another step [s]."""
     data = tomllib.loads(path.read_text())
     if elements is not None:
         data["belt"]["elements"] = elements
+    if step is not None:
+        data["solver"]["step_s"] = step
     data["solver"]["t_end_s"] = t_end
     data["solver"]["output_interval_s"] = dt_out
     data.setdefault("output", {})
@@ -153,8 +156,9 @@ def analyse(ds, drive, t_from: float) -> dict:
                 if any(v is None for v in locks):
                     continue
                 li = max(locks)
-                rec = {"xi": float(xi[p]), "frozen": float(fT[mid, p].mean()), "fN": float(fN[mid, p].mean()),
-                       "lock_deg": float(ang[li, p]), "landing": step(s[0], p, sgn)}
+                rec = {"xi": float(xi[p]), "point": p, "behind": int(behind[p]), "i_landing": int(s[0]), "frozen": float(fT[mid, p].mean()), "fN": float(fN[mid, p].mean()),
+                       "lock_deg": float(ang[li, p]), "landing": step(s[0], p, sgn), "t_landing": float(t[s[0]]),
+                       "t_lock": {"behind": float(t[locks[0]]), "self": float(t[locks[1]]), "ahead": float(t[locks[2]])}}
                 for o in LOCKIN_OFFSETS_S:
                     j = li + int(round(o / dt))
                     rec[o] = step(j, p, sgn) if 0 <= j < t.size else np.nan
@@ -236,6 +240,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--drive", type=Path, default=EXAMPLE)
     ap.add_argument("--elements", type=int)
+    ap.add_argument("--step", type=float, help="solver step [s] (default: the drive file's)")
     ap.add_argument("--t-end", type=float, default=1.35)
     ap.add_argument("--from", dest="t_from", type=float, default=0.9, help="first landing time analysed [s]")
     ap.add_argument("--output-interval", type=float, default=5e-5)
@@ -246,7 +251,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     import xarray as xr
 
-    drive = dense_drive(a.drive, a.elements, a.t_end, a.output_interval)
+    drive = dense_drive(a.drive, a.elements, a.t_end, a.output_interval, a.step)
     if not a.reuse:
         simulate(drive, out_dir=a.out, progress=False)
     with xr.open_dataset(a.out / "results.nc") as ds:
