@@ -43,20 +43,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from stick_lockin import EXAMPLE, analyse, dense_drive  # noqa: E402
 
 from beltdrive.geometry import stretch_from_tension  # noqa: E402
+from beltdrive.report import tension_lines  # noqa: E402
 from beltdrive.simulation import simulate  # noqa: E402
-
-
-def tension_lines(t: np.ndarray, T: np.ndarray, n: int = 3) -> list[tuple[float, float]]:
-    """The ``n`` strongest lines (frequency [Hz], amplitude [N]) of the signal ``T`` [N] sampled
-    at the uniform times ``t`` [s]: Hann-windowed FFT, amplitude corrected for the window,
-    local maxima only."""
-    x = T - T.mean()
-    w = np.hanning(x.size)
-    A = 2.0 * np.abs(np.fft.rfft(x * w)) / w.sum()
-    f = np.fft.rfftfreq(x.size, float(np.median(np.diff(t))))
-    peaks = [i for i in range(1, A.size - 1) if A[i] >= A[i - 1] and A[i] >= A[i + 1]]
-    peaks.sort(key=lambda i: -A[i])
-    return [(float(f[i]), float(A[i])) for i in peaks[:n]]
 
 
 def entering_spans(drive) -> dict[str, int]:
@@ -117,7 +105,7 @@ def predict(ds, drive, res: dict, angle_deg: float = 25.0, delays_s=np.arange(-1
                 by_pos[str(x)] = {"n": int(m.sum()), "frozen_mean_N_m": float(fr[ok][m].mean()),
                                   "predicted_mean_N_m": float(pred[m].mean()),
                                   "r": float(np.corrcoef(fr[ok][m], pred[m])[0, 1])}
-        out[name] = {"by_position": by_pos, "span": s, "span_tension_mean_N": T_mean, "span_lines_Hz_N": tension_lines(t[sel], Tsp[sel, s]),
+        out[name] = {"by_position": by_pos, "span": s, "span_tension_mean_N": T_mean, "span_lines_Hz_N": tension_lines(t[sel], Tsp[sel, s], 3),
                      "passing_rate_Hz": float(1.0 / np.median(tb[ok] - ts[ok])), "spacing_m": ds_m,
                      "angle_deg": angle_deg, "passages": int(ok.sum()), "frozen_std_N_m": float(fr[ok].std()),
                      "predicted_std_N_m": best[3], "r": best[0], "delay_s": best[1], "slope": best[2]}

@@ -31,10 +31,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from span_lockin import entering_spans, tension_lines  # noqa: E402
+from span_lockin import entering_spans  # noqa: E402
 
 from beltdrive.engine.build import contact_points  # noqa: E402
-from beltdrive.report import stick_friction_scatter  # noqa: E402
+from beltdrive.report import stick_friction_scatter, tension_lines  # noqa: E402
 from beltdrive.model import parse_drive  # noqa: E402
 
 #: the wrap angle whose passing times give the passing rate [deg]

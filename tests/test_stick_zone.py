@@ -20,7 +20,7 @@ import pytest
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.simulation import simulate
 from beltdrive.model import parse_drive
-from beltdrive.report import stick_friction_scatter
+from beltdrive.report import span_tension_lines, stick_friction_scatter
 
 OMEGA = 60.0  # rad/s
 R = 0.08  # m
@@ -134,6 +134,30 @@ def test_scatter_metric_on_synthetic_samples():
     assert sc["f_T_p05_N_m"] < 0.0 < sc["f_T_p95_N_m"]
     # no sticking sample: None
     assert stick_friction_scatter(ds.assign(contact_set=ds["contact_set"] * 0 + 2), 0, (0.1, 0.4))["ratio"] is None
+
+
+def test_span_tension_lines_on_a_synthetic_signal():
+    """The spans' vibration that ``beltdrive report`` prints: the strongest lines of the mid-span
+    axial force over the window (Hann-windowed FFT, amplitude corrected for the window), its
+    standard deviation and the Nyquist frequency of the samples."""
+    import xarray as xr
+
+    t = np.arange(0.0, 1.5, 1e-3)
+    rng = np.random.default_rng(5)
+    T0 = 300.0 + 5.0 * np.sin(2 * np.pi * 336.0 * t + 0.3) + 2.0 * np.sin(2 * np.pi * 188.0 * t) + rng.normal(0, 0.05, t.size)
+    T1 = 850.0 + 7.0 * np.cos(2 * np.pi * 374.0 * t)
+    T1[t < 1.0] += 50.0 * np.sin(2 * np.pi * 50.0 * t[t < 1.0])  # outside the window
+    ds = xr.Dataset({"span_tension_N": (("time", "span"), np.stack([T0, T1], axis=1))}, coords={"time": t})
+    sv = span_tension_lines(ds, (1.0, 1.5), n_lines=2)
+    assert len(sv) == 2 and sv[0]["nyquist_Hz"] == pytest.approx(500.0)
+    (f1, a1), (f2, a2) = sv[0]["lines"]
+    assert f1 == pytest.approx(336.0) and a1 == pytest.approx(5.0, rel=0.02)
+    assert f2 == pytest.approx(188.0) and a2 == pytest.approx(2.0, rel=0.03)
+    assert sv[0]["std_N"] == pytest.approx(np.sqrt((5.0**2 + 2.0**2) / 2), rel=0.02)
+    assert sv[1]["lines"][0][0] == pytest.approx(374.0) and sv[1]["lines"][0][1] == pytest.approx(7.0, rel=0.02)
+    assert sv[1]["std_N"] == pytest.approx(7.0 / np.sqrt(2), rel=0.02)  # the 50 Hz before the window left out
+    assert span_tension_lines(ds, (1.0, 1.004)) == []  # too few samples
+    assert span_tension_lines(ds.drop_vars("span_tension_N"), (1.0, 1.5)) == []
 
 
 def test_core_scatter_leaves_out_the_last_point_spacing():

@@ -168,6 +168,43 @@ def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive: Drive | None = 
     return float(np.degrees(gap * L * stretch_from_tension(EA, f_N * R) / R))
 
 
+def span_tension_lines(ds, window: tuple[float, float], n_lines: int = 1) -> list[dict]:
+    """The vibration of each free span (running order) over ``window`` [s]: the standard deviation
+    of the axial force at its middle (``span_tension_N``) [N] and its ``n_lines`` strongest lines,
+    ``(frequency [Hz], amplitude [N])``, from a Hann-windowed FFT with the amplitude corrected for
+    the window (local maxima of the spectrum, strongest first); ``nyquist_Hz``, half the sampling
+    rate: a line above it shows at an aliased frequency.  An empty list without spans or with
+    fewer than 8 samples in the window.
+
+    On the paper's drive the spans ring at their first longitudinal modes held at the stick zone
+    they run onto and free at the slip zone they leave, and the stick zones keep part of that
+    ringing (README, *Stick-zone friction (issue 13)*, item 6).
+    """
+    if "span_tension_N" not in ds:
+        return []
+    sel = ds.sel(time=slice(window[0], window[1]))
+    t = sel["time"].values
+    if t.size < 8:
+        return []
+    T = sel["span_tension_N"].values
+    nyquist = 0.5 / float(np.median(np.diff(t)))
+    return [{"std_N": float(T[:, s].std()), "nyquist_Hz": nyquist, "lines": tension_lines(t, T[:, s], n_lines)}
+            for s in range(T.shape[1])]
+
+
+def tension_lines(t: np.ndarray, T: np.ndarray, n_lines: int = 1) -> list[tuple[float, float]]:
+    """The ``n_lines`` strongest lines ``(frequency [Hz], amplitude [N])`` of the signal ``T`` [N]
+    sampled at the (uniform) times ``t`` [s]: Hann-windowed FFT of ``T`` minus its mean, the
+    amplitude corrected for the window, local maxima of the spectrum only, strongest first."""
+    x = np.asarray(T, dtype=float) - np.mean(T)
+    w = np.hanning(x.size)
+    A = 2.0 * np.abs(np.fft.rfft(x * w)) / w.sum()
+    f = np.fft.rfftfreq(x.size, float(np.median(np.diff(t))))
+    peaks = [i for i in range(1, A.size - 1) if A[i] >= A[i - 1] and A[i] >= A[i + 1]]
+    peaks.sort(key=lambda i: -A[i])
+    return [(float(f[i]), float(A[i])) for i in peaks[:n_lines]]
+
+
 def _drive_of(ds):
     return parse_drive(json.loads(ds.attrs["drive_json"]))
 
@@ -246,6 +283,9 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name] = stick_friction_scatter(ds, k, window)
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
+    lines = span_tension_lines(ds, window)
+    if lines and len(lines) == len(spans):
+        rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, lines)]
     from .energy import energy_balance
 
     r = max(summary.get("resumed_from_t_s") or [], default=None)  # the energy sums restart at each resume
@@ -302,6 +342,10 @@ def format_report(rep: dict) -> str:
                              f"{sc['core_std_N_m']:.4g} N/m, ratio {sc['core_ratio']:.4g}")
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
+    for sv in rep.get("span_vibration", []):
+        top = ", ".join(f"{fr:.4g} Hz {a:.3g} N" for fr, a in sv["lines"]) or "-"
+        lines.append(f"  span {sv['from'] + ' -> ' + sv['to']:<24} tension std {sv['std_N']:.3g} N, strongest line "
+                     f"{top} (resolved below {sv['nyquist_Hz']:.4g} Hz)")
     if "energy_balance" in rep:
         from .energy import format_energy_balance
 
