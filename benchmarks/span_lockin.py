@@ -40,11 +40,10 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from stick_lockin import EXAMPLE, analyse, dense_drive  # noqa: E402
+from stick_lockin import EXAMPLE, add_run_options, analyse, dense_results  # noqa: E402
 
 from beltdrive.geometry import stretch_from_tension  # noqa: E402
 from beltdrive.report import tension_lines  # noqa: E402
-from beltdrive.simulation import simulate  # noqa: E402
 
 
 def entering_spans(drive) -> dict[str, int]:
@@ -121,26 +120,11 @@ def _shown(path: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--drive", type=Path, default=EXAMPLE)
-    ap.add_argument("--elements", type=int)
-    ap.add_argument("--step", type=float, help="solver step [s] (default: the drive file's)")
-    ap.add_argument("--t-end", type=float, default=1.35)
-    ap.add_argument("--from", dest="t_from", type=float, default=0.9, help="first landing time analysed [s]")
-    ap.add_argument("--output-interval", type=float, default=5e-5)
-    ap.add_argument("--out", type=Path, default=Path("/tmp/stick_lockin"))
-    ap.add_argument("--reuse", action="store_true", help="analyse the results already in --out")
+    add_run_options(ap)
     ap.add_argument("--angle", type=float, default=25.0, help="wrap angle whose passing times sample the span [deg]")
-    ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
-    import xarray as xr
-
-    drive = dense_drive(a.drive, a.elements, a.t_end, a.output_interval, a.step)
-    if not a.reuse:
-        simulate(drive, out_dir=a.out, progress=False)
-    with xr.open_dataset(a.out / "results.nc") as ds:
-        ds = ds.load()
-        res = analyse(ds, drive, a.t_from)
-        pr = predict(ds, drive, res, a.angle)
+    drive, ds = dense_results(a)
+    pr = predict(ds, drive, analyse(ds, drive, a.t_from), a.angle)
     for name, q in pr.items():
         lines = ", ".join(f"{f:.0f} Hz {A:.2f} N" for f, A in q["span_lines_Hz_N"])
         print(f"{name}: entering span {q['span']} ({q['span_tension_mean_N']:.1f} N): {lines}; points pass at "

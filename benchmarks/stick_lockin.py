@@ -236,8 +236,8 @@ def plot(ds, res: dict, t_from: float, path: Path, title: str) -> None:
     plt.close(fig)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def add_run_options(ap: argparse.ArgumentParser) -> None:
+    """The options of the dense run and of the passages analysed (also ``span_lockin.py``'s)."""
     ap.add_argument("--drive", type=Path, default=EXAMPLE)
     ap.add_argument("--elements", type=int)
     ap.add_argument("--step", type=float, help="solver step [s] (default: the drive file's)")
@@ -247,18 +247,29 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("/tmp/stick_lockin"))
     ap.add_argument("--reuse", action="store_true", help="analyse the results already in --out")
     ap.add_argument("--json", type=Path)
-    ap.add_argument("--plot", type=Path, help="write the figure (PNG) here")
-    a = ap.parse_args(argv)
+
+
+def dense_results(a: argparse.Namespace):
+    """``(drive, ds)``: the dense run of the options ``a`` (:func:`add_run_options`), run into
+    ``--out`` unless ``--reuse``, and its results, loaded."""
     import xarray as xr
 
     drive = dense_drive(a.drive, a.elements, a.t_end, a.output_interval, a.step)
     if not a.reuse:
         simulate(drive, out_dir=a.out, progress=False)
     with xr.open_dataset(a.out / "results.nc") as ds:
-        ds = ds.load()
-        res = analyse(ds, drive, a.t_from)
-        if a.plot:
-            plot(ds, res, a.t_from, a.plot, f"{a.drive.name}, {drive.belt.elements} elements, {drive.solver.integrator}")
+        return drive, ds.load()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_run_options(ap)
+    ap.add_argument("--plot", type=Path, help="write the figure (PNG) here")
+    a = ap.parse_args(argv)
+    drive, ds = dense_results(a)
+    res = analyse(ds, drive, a.t_from)
+    if a.plot:
+        plot(ds, res, a.t_from, a.plot, f"{a.drive.name}, {drive.belt.elements} elements, {drive.solver.integrator}")
     keys = ["landing", *LOCKIN_OFFSETS_S]
     head = ["landing"] + [f"lock-in {1e3 * o:+g} ms" for o in LOCKIN_OFFSETS_S]
     for name, r in res.items():
