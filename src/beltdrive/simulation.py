@@ -283,6 +283,7 @@ class _Run:
         if sysm.has_contact:
             with self._window_dataset(summary) as ds:
                 add_stick_friction_scatter(summary, ds, self.drive)
+                add_span_vibration(summary, ds)
         if getattr(sysm, "records_energy", False):
             with self._window_dataset(summary, whole=True) as ds:
                 add_energy_balance(summary, ds)
@@ -326,6 +327,7 @@ def _simulate_oracle(drive, sysm, out_dir, show, t_end, saveat) -> RunOutcome:
     ds = outcome.dataset()
     if sysm.contact is not None:
         add_stick_friction_scatter(summary, ds, drive)
+        add_span_vibration(summary, ds)
     if out_dir is not None:
         write_results(out_dir, ds, summary)
     return outcome
@@ -346,6 +348,26 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
         sc = stick_friction_scatter(ds, k, window, drive=drive)
         summary["pulleys"][name]["stick_friction_scatter_ratio"] = _f(sc["ratio"])
         summary["pulleys"][name]["stick_friction_scatter_core_ratio"] = _f(sc["core_ratio"])
+
+
+def add_span_vibration(summary: dict, ds) -> None:
+    """``spans[i].tension_std_N``, ``tension_line_Hz`` and ``tension_line_amplitude_N`` of
+    ``summary.json``: each free span's vibration over the summary's window, the standard
+    deviation of the axial force at its middle and its strongest line
+    (:func:`beltdrive.report.span_tension_lines`; None where the window holds fewer than 8
+    samples)."""
+    from .report import span_tension_lines
+
+    spans = summary.get("spans") or []
+    if not spans or ds.sizes.get("time", 0) == 0:
+        return
+    found = span_tension_lines(ds, tuple(summary["window_s"]))
+    for k, sp in enumerate(spans):
+        ln = found[k] if len(found) == len(spans) else None
+        f, a = ln["lines"][0] if ln and ln["lines"] else (None, None)
+        sp["tension_std_N"] = _f(ln["std_N"]) if ln else None
+        sp["tension_line_Hz"] = _f(f)
+        sp["tension_line_amplitude_N"] = _f(a)
 
 
 def add_energy_balance(summary: dict, ds) -> None:

@@ -499,7 +499,8 @@ def run_jobs(jobs: Sequence[Job], root: str | Path, scheduler: str | None = None
 # --------------------------------------------------------------------------- collection
 def flatten_summary(s: dict | None) -> dict[str, Any]:
     """One level of scalars from a ``summary.json``: ``<pulley>_omega_mean_rad_s``,
-    ``span_<from>_<to>_tension_mean_N``, ``contact_<counter>``, ``performance_<key>``, ..."""
+    ``span_<from>_<to>_tension_mean_N`` (and the span's other keys), ``contact_<counter>``,
+    ``performance_<key>``, ..."""
     out: dict[str, Any] = {}
     if not s:
         return out
@@ -518,8 +519,10 @@ def flatten_summary(s: dict | None) -> dict[str, Any]:
             for name, p in val.items():
                 put(name, p)
         elif key == "spans" and isinstance(val, list):
-            for sp in val:
-                out[f"span_{sp.get('from')}_{sp.get('to')}_tension_mean_N"] = sp.get("tension_mean_N")
+            for sp in val:  # tension_mean_N, and the span's vibration (tension_std_N, tension_line_Hz, ...)
+                for k, x in sp.items():
+                    if k not in ("from", "to"):
+                        put(f"span_{sp.get('from')}_{sp.get('to')}_{k}", x)
         elif key == "window_s" and isinstance(val, list) and len(val) == 2:
             out["window_start_s"], out["window_end_s"] = val
         else:
