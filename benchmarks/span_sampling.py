@@ -13,7 +13,8 @@ a line sampled at f_p gives steps of 2 A |sin(pi f / f_p)| between neighbouring 
 with ds the stretched point spacing (``point_spacing_deg`` of
 :func:`beltdrive.report.stick_friction_scatter` times R) and f_N the zone's mean normal force
 per unit length. Printed beside ``core_ratio`` (the zone without its last spacing) and the rest
-``sqrt(core_ratio^2 - line_ratio^2)`` where it is real. The outputs must resolve the line
+``sqrt(core_ratio^2 - line_ratio^2)`` where it is real, and the line's ratio in a continuous stick
+zone (the limit f_p -> infinity: the frozen tension's gradient 2 pi f A / v, v = f_p ds). The outputs must resolve the line
 (``output_interval_s`` of 1 ms resolves up to 500 Hz; the spans' lines lie at 330-380 Hz on the
 paper's drive).
 
@@ -79,9 +80,12 @@ def analyse_run(run: Path) -> dict:
             fp = passing_rate(w, k, np.flatnonzero(always))
             ds_m = math.radians(sc["point_spacing_deg"]) * p.radius_m
             line = math.sqrt(2.0) * A * abs(math.sin(math.pi * f / fp)) / ds_m / sc["f_N_mean_N_m"]
+            # the same line frozen into a continuous stick zone: its tension gradient 2 pi f A / v,
+            # v = f_p ds the speed of the stuck belt (the limit of line_ratio as f_p -> infinity)
+            line_cont = math.sqrt(2.0) * A * math.pi * f / (fp * ds_m) / sc["f_N_mean_N_m"]
             core = sc["core_ratio"]
             out[p.name] = {"span_line_Hz": f, "span_line_N": A, "passing_rate_Hz": fp, "spacing_m": ds_m,
-                           "line_ratio": line, "ratio": sc["ratio"], "core_ratio": core,
+                           "line_ratio": line, "line_ratio_continuous": line_cont, "ratio": sc["ratio"], "core_ratio": core,
                            "rest": math.sqrt(core * core - line * line) if core > line else None}
     return out
 
@@ -92,8 +96,8 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
     res = {}
-    print("| run | elements | pulley | span line | points pass at | line ratio | core ratio | rest | ratio |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| run | elements | pulley | span line | points pass at | line ratio | continuous | core ratio | rest | ratio |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for run in a.runs:
         r = analyse_run(run)
         d = run_drive(run)
@@ -104,7 +108,7 @@ def main(argv=None) -> int:
         for name, q in r.items():
             rest = f"{q['rest']:.3f}" if q["rest"] is not None else "-"
             print(f"| {run.name} | {n} | {name} | {q['span_line_Hz']:.0f} Hz, {q['span_line_N']:.2f} N | "
-                  f"{q['passing_rate_Hz']:.1f} Hz | {q['line_ratio']:.3f} | {q['core_ratio']:.3f} | {rest} | {q['ratio']:.3f} |")
+                  f"{q['passing_rate_Hz']:.1f} Hz | {q['line_ratio']:.3f} | {q['line_ratio_continuous']:.3f} | {q['core_ratio']:.3f} | {rest} | {q['ratio']:.3f} |")
     if a.json:
         a.json.write_text(json.dumps(res, indent=1))
     return 0
