@@ -18,6 +18,7 @@ instability of the model, not of the start-up. About 40 s of RK4 per 0.4 s on on
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/span_instability.py [--t-end 0.4]
         [--window 0.05] [--runs rk4 mj:2.5e-4 mj:5e-5] [--out /tmp/span_instability] [--json FILE]
+        [--plot FILE.png]
 """
 
 from __future__ import annotations
@@ -90,6 +91,30 @@ def line_amplitudes(t: np.ndarray, T: np.ndarray, f0: float, window: float) -> l
     return out
 
 
+def plot(res: dict, path: Path) -> None:
+    """The lines' amplitude against time, one panel per span, one curve per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharex=True)
+    for s, ax in enumerate(axes):
+        for kind, r in res.items():
+            rows = np.array(r["spans"][str(s)])
+            ax.plot(rows[:, 0], rows[:, 1], "o-", ms=3, label=kind)
+        ax.set_title(f"{('slack', 'tight')[s]} span: line near {SPAN_LINES_HZ[s]:g} Hz")
+        ax.set_xlabel("time from the quiet state [s] (start of each window)")
+        ax.set_ylabel("amplitude of the mid-span tension line [N]")
+        ax.set_ylim(bottom=0.0)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("paper's drive continued from Moreau-Jean's quiet steady state, loads held constant")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--t-end", type=float, default=0.4)
@@ -97,6 +122,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", nargs="+", default=["rk4", "mj:2.5e-4", "mj:5e-5"])
     ap.add_argument("--out", type=Path, default=Path("/tmp/span_instability"))
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--plot", type=Path, help="write the figure (PNG) here")
     a = ap.parse_args(argv)
     import xarray as xr
 
@@ -117,6 +143,8 @@ def main(argv=None) -> int:
             print(f"{kind}, {name} span: " + " ".join(f"{t0:.2f} s {A:.2f} N" for t0, A, _ in rows))
     if a.json:
         a.json.write_text(json.dumps({"t_end_s": a.t_end, "window_s": a.window, "runs": res}, indent=1))
+    if a.plot:
+        plot(res, a.plot)
     return 0
 
 
