@@ -155,12 +155,14 @@ def test_span_tension_lines_on_a_synthetic_signal():
     ds = xr.Dataset({"span_tension_N": (("time", "span"), np.stack([T0, T1], axis=1))}, coords={"time": t})
     sv = span_tension_lines(ds, (1.0, 1.5), n_lines=2)
     assert len(sv) == 2 and sv[0]["nyquist_Hz"] == pytest.approx(500.0)
+    # whole periods on the 2 Hz bins of the 0.5 s window: exact but for the 0.05 N noise, whose
+    # share of a Hann-windowed line amplitude is about 0.05 (3 / 500)^0.5 = 0.004 N
     (f1, a1), (f2, a2) = sv[0]["lines"]
-    assert f1 == pytest.approx(336.0) and a1 == pytest.approx(5.0, rel=0.02)
-    assert f2 == pytest.approx(188.0) and a2 == pytest.approx(2.0, rel=0.03)
-    assert sv[0]["std_N"] == pytest.approx(np.sqrt((5.0**2 + 2.0**2) / 2), rel=0.02)
-    assert sv[1]["lines"][0][0] == pytest.approx(374.0) and sv[1]["lines"][0][1] == pytest.approx(7.0, rel=0.02)
-    assert sv[1]["std_N"] == pytest.approx(7.0 / np.sqrt(2), rel=0.02)  # the 50 Hz before the window left out
+    assert f1 == pytest.approx(336.0) and a1 == pytest.approx(5.0, abs=0.02)
+    assert f2 == pytest.approx(188.0) and a2 == pytest.approx(2.0, abs=0.02)
+    assert sv[0]["std_N"] == pytest.approx(np.sqrt((5.0**2 + 2.0**2) / 2), rel=0.005)
+    assert sv[1]["lines"][0][0] == pytest.approx(374.0) and sv[1]["lines"][0][1] == pytest.approx(7.0, rel=1e-6)
+    assert sv[1]["std_N"] == pytest.approx(7.0 / np.sqrt(2), rel=1e-9)  # the 50 Hz before the window left out
     assert span_tension_lines(ds, (1.0, 1.004)) == []  # too few samples
     assert span_tension_lines(ds.drop_vars("span_tension_N"), (1.0, 1.5)) == []
 

@@ -32,7 +32,8 @@ from .geometry import stretch_from_tension
 from .model import Drive, parse_drive
 from .profiles import final_value
 
-__all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "format_report"]
+__all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
+           "format_report"]
 
 #: the stick zone of :func:`stick_friction_scatter` starts at this wrap angle [deg] (the entry
 #: transient of bending and penalty contact lies before it)
@@ -283,9 +284,9 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name] = stick_friction_scatter(ds, k, window)
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
-    lines = span_tension_lines(ds, window)
-    if lines and len(lines) == len(spans):
-        rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, lines)]
+    vib = span_tension_lines(ds, window)
+    if vib and len(vib) == len(spans):
+        rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
     from .energy import energy_balance
 
     r = max(summary.get("resumed_from_t_s") or [], default=None)  # the energy sums restart at each resume

@@ -362,8 +362,9 @@ def add_span_vibration(summary: dict, ds) -> None:
     if not spans or ds.sizes.get("time", 0) == 0:
         return
     found = span_tension_lines(ds, tuple(summary["window_s"]))
-    for k, sp in enumerate(spans):
-        ln = found[k] if len(found) == len(spans) else None
+    if len(found) != len(spans):  # too few samples in the window
+        found = [None] * len(spans)
+    for sp, ln in zip(spans, found):
         f, a = ln["lines"][0] if ln and ln["lines"] else (None, None)
         sp["tension_std_N"] = _f(ln["std_N"]) if ln else None
         sp["tension_line_Hz"] = _f(f)
