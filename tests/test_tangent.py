@@ -83,3 +83,36 @@ def test_bending_alone_is_the_constant_bending_matrix(sysm):
     assert np.all(Ct_e == 0.0)
     for j in range(conn.shape[0]):
         np.testing.assert_array_equal(Kt_e[j], belt.Kb)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_transverse_damping_tangents_match_finite_differences(sysm, seed):
+    """With transverse damping (``belt.transverse_damping_N_s_m2``) the tangents still match the
+    forces' central differences: the damping's velocity derivative and, through the belt normal,
+    its position derivative (the random rates make the latter large)."""
+    belt = sysm.model.belt._replace(cT=50.0)
+    conn = belt.conn
+    nq = sysm.nq
+    p, pd = _state(sysm, seed)
+    Kt_e, Ct_e = element_tangents(belt, gather_elements(p, conn), gather_elements(pd, conn))
+    Kt0_e, Ct0_e = element_tangents(sysm.model.belt, gather_elements(p, conn), gather_elements(pd, conn))
+    Ct = assemble_dense(conn, Ct_e, nq)
+    dq = 1e-6 * np.abs(p).max()
+    dv = 1e-6 * np.abs(pd).max()
+    Kfd = np.empty((nq, nq))
+    Cfd = np.empty((nq, nq))
+    for i in range(nq):
+        e = np.zeros(nq)
+        e[i] = dq
+        Kfd[:, i] = -(_force(belt, conn, p + e, pd) - _force(belt, conn, p - e, pd)) / (2 * dq)
+        e[i] = dv
+        Cfd[:, i] = -(_force(belt, conn, p, pd + e) - _force(belt, conn, p, pd - e)) / (2 * dv)
+    dK = assemble_dense(conn, Kt_e - Kt0_e, nq)
+    dC = assemble_dense(conn, Ct_e - Ct0_e, nq)
+    # the damping's own share is checked against its own scale, not hidden in the axial terms'
+    dK_fd = Kfd - assemble_dense(conn, Kt0_e, nq)
+    dC_fd = Cfd - assemble_dense(conn, Ct0_e, nq)
+    assert np.abs(dC).max() > 1.0 and np.abs(dK).max() > 1.0
+    assert np.abs(dC - dC_fd).max() <= 1e-6 * np.abs(dC).max()
+    assert np.abs(dK - dK_fd).max() <= 1e-5 * np.abs(dK).max()
+    assert np.linalg.eigvalsh(0.5 * (Ct + Ct.T)).min() > -1e-10 * np.abs(Ct).max()

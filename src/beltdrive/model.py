@@ -335,6 +335,9 @@ class Belt(_Strict):
     ring: Ring | None = None
     thickness_m: NonNegFloat = 0.0
     reduced_axial_integration: bool = False
+    # viscous force -c (n . r_dot) n per unit length normal to the belt [N s/m^2] (not in the
+    # paper): damps the free spans' transverse vibration, leaves a belt moving along its path alone
+    transverse_damping_N_s_m2: NonNegFloat = 0.0
 
     @field_validator("initial_tension_N")
     @classmethod

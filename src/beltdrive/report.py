@@ -177,9 +177,11 @@ def span_tension_lines(ds, window: tuple[float, float], n_lines: int = 1) -> lis
     rate: a line above it shows at an aliased frequency.  An empty list without spans or with
     fewer than 8 samples in the window.
 
-    On the paper's drive the spans ring at their first longitudinal modes held at the stick zone
-    they run onto and free at the slip zone they leave, and the stick zones keep part of that
-    ringing (README, *Stick-zone friction (issue 13)*, item 6).
+    On the paper's drive the lines are the spans' transverse modes (the slack span's third at
+    336 Hz, the tight span's second at 374 Hz with RK4 at 40 elements: the moving string's
+    frequencies, independent of the axial stiffness), which move the mid-span axial force at
+    their own frequency; the stick zones keep part of that ringing (README, *Stick-zone friction
+    (issue 13)*, item 6; ``benchmarks/span_transverse.py`` measures the transverse motion).
     """
     if "span_tension_N" not in ds:
         return []

@@ -16,7 +16,7 @@ from numba import njit
 
 from .constants import JIT
 
-__all__ = ["gather_elements", "belt_forces", "skyline_envelope", "skyline_cholesky", "mass_solve"]
+__all__ = ["gather_elements", "transverse_damping_at", "belt_forces", "skyline_envelope", "skyline_cholesky", "mass_solve"]
 
 _JIT = JIT
 
@@ -53,15 +53,35 @@ def gauss_slopes(dsdx, g, E, Ed, j):
 
 
 @njit(inline="always", **_JIT)
+def transverse_damping_at(Sg, g, Ed, j, rx, ry, cw):
+    """The transverse damping force ``cw (n . r_dot) n`` [N] (the internal force: it enters the
+    equations of motion with a minus sign) at Gauss point g of element j, with the slope
+    r' = (rx, ry), the unit normal n = (-ry, rx)/|r'|, the velocity r_dot = S e_dot (``Sg`` the
+    shape functions at the Gauss points) and ``cw`` the damping [N s/m^2] times the Gauss weight
+    times L.  A belt that moves along its own path (r_dot parallel to r') feels none of it."""
+    vx = 0.0
+    vy = 0.0
+    for a in range(4):
+        vx += Sg[g, a] * Ed[j, 2 * a]
+        vy += Sg[g, a] * Ed[j, 2 * a + 1]
+    q = cw * (rx * vy - ry * vx) / (rx * rx + ry * ry)
+    return -q * ry, q * rx
+
+
+@njit(inline="always", **_JIT)
 def belt_forces(belt, E, Ed, n_dof):
     """Nodal generalised forces B^T (Q_gravity - (K_l + C_l) e - K_M e), Eqs. (6) and (9), of the
-    :class:`~beltdrive.engine.model.BeltModel` ``belt`` at element coordinates E and rates Ed."""
+    :class:`~beltdrive.engine.model.BeltModel` ``belt`` at element coordinates E and rates Ed, with
+    the transverse damping force ``-cT (n . r_dot) n`` per unit length where ``belt.cT`` > 0
+    (:func:`transverse_damping_at`)."""
     conn = belt.conn
     dsdx = belt.dsdx
     wL = belt.wL
     EA = belt.EA
     etaA = belt.etaA
     Kb = belt.Kb
+    cT = belt.cT
+    Sg = belt.Sg
     grav = belt.grav
     n = E.shape[0]
     G = dsdx.shape[0]
@@ -82,6 +102,11 @@ def belt_forces(belt, E, Ed, n_dof):
                 c = dsdx[g, a] * sig
                 F[2 * a] += c * rx
                 F[2 * a + 1] += c * ry
+            if cT > 0.0:
+                fx, fy = transverse_damping_at(Sg, g, Ed, j, rx, ry, cT * wL[g])
+                for a in range(4):
+                    F[2 * a] += Sg[g, a] * fx
+                    F[2 * a + 1] += Sg[g, a] * fy
         a0 = 4 * conn[j, 0]
         b0 = 4 * conn[j, 1]
         for k in range(4):

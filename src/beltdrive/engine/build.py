@@ -235,7 +235,9 @@ def build(drive: Drive) -> System:
     belt = BeltModel(conn=conn, dsdx=np.ascontiguousarray(el.axial_dsdx, dtype=float),
                      wL=np.ascontiguousarray(el.axial_wL, dtype=float), EA=float(el.EA), etaA=float(el.etaA),
                      Kb=np.ascontiguousarray(el.bending, dtype=float),
-                     grav=np.ascontiguousarray(np.tile(el.gravity_force(g), (n, 1))), Ls=Ls, first=first)
+                     grav=np.ascontiguousarray(np.tile(el.gravity_force(g), (n, 1))), Ls=Ls, first=first,
+                     cT=float(b.transverse_damping_N_s_m2),
+                     Sg=np.ascontiguousarray(shape(el.axial_xi, el.L), dtype=float))
     pul = _pulleys(drive, g)
     npul = len(drive.pulleys)
     contact, points = contact_model(drive, mesh, path, pul, enabled=bool(drive.contact.enabled and npul > 0))

@@ -82,7 +82,9 @@ class BeltModel(NamedTuple):
     (G, 4) shape-function derivatives at the axial Gauss points, ``wL`` their weights times L;
     ``EA`` [N], ``etaA`` [N s]; ``Kb`` the 8x8 bending matrix (Eq. 9); ``grav`` (n, 8) element
     gravity forces [N]; ``Ls``, ``first`` the envelope Cholesky factor of the scalar mass matrix
-    M_s (M = M_s (x) I_2) and its envelope."""
+    M_s (M = M_s (x) I_2) and its envelope; ``cT`` the transverse damping [N s/m^2] (a viscous
+    force ``-cT (n . r_dot) n`` per unit unstretched length, n the belt's unit normal; not in the
+    paper) and ``Sg`` (G, 4) the shape functions at the axial Gauss points, where it is integrated."""
 
     conn: np.ndarray
     dsdx: np.ndarray
@@ -93,6 +95,8 @@ class BeltModel(NamedTuple):
     grav: np.ndarray
     Ls: np.ndarray
     first: np.ndarray
+    cT: float
+    Sg: np.ndarray
 
 
 class PulleyModel(NamedTuple):

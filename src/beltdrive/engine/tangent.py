@@ -33,8 +33,11 @@ __all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "iteration_
 def element_tangents(belt, E, Ed):
     """Element tangent stiffness and damping ``(K_t, C_t)``, each (n, 8, 8) [N/m, N s/m], of the
     element forces F at element coordinates E and rates Ed (n, 8) of the
-    :class:`~beltdrive.engine.model.BeltModel` ``belt`` (derivatives of F, not of -F)."""
+    :class:`~beltdrive.engine.model.BeltModel` ``belt`` (derivatives of F, not of -F), the transverse
+    damping's (:func:`~beltdrive.engine.belt.transverse_damping_at`) included."""
     dsdx = belt.dsdx
+    Sg = belt.Sg
+    cT = belt.cT
     wL = belt.wL
     EA = belt.EA
     etaA = belt.etaA
@@ -73,7 +76,49 @@ def element_tangents(belt, E, Ed):
                     Ct[j, 2 * a, 2 * b + 1] += s * c01
                     Ct[j, 2 * a + 1, 2 * b] += s * c01
                     Ct[j, 2 * a + 1, 2 * b + 1] += s * c11
+            if cT > 0.0:
+                _transverse_damping_tangents(Kt, Ct, Sg, dsdx, g, Ed, j, rx, ry, cT * w)
     return Kt, Ct
+
+
+@njit(inline="always", **JIT)
+def _transverse_damping_tangents(Kt, Ct, Sg, dsdx, g, Ed, j, rx, ry, cw):
+    """Add the derivatives of the transverse damping force f = cw (p.v / |p|^2) p at Gauss point g
+    of element j (p = (-r'_y, r'_x), v = S e_dot) to ``Kt`` and ``Ct``: df/dv = cw p p^T/|p|^2 and
+    df/dr' = cw ((p.v) I + p v^T - 2 (p.v) p p^T/|p|^2) J / |p|^2 with J = dp/dr'."""
+    vx = 0.0
+    vy = 0.0
+    for a in range(4):
+        vx += Sg[g, a] * Ed[j, 2 * a]
+        vy += Sg[g, a] * Ed[j, 2 * a + 1]
+    px = -ry
+    py = rx
+    P2 = px * px + py * py
+    sv = px * vx + py * vy
+    # A = (sv I + p v^T - 2 sv p p^T / P2) / P2; df/dr' = cw A J, (A J)[:, 0] = A[:, 1], (A J)[:, 1] = -A[:, 0]
+    a00 = (sv + px * vx - 2.0 * sv * px * px / P2) / P2
+    a01 = (px * vy - 2.0 * sv * px * py / P2) / P2
+    a10 = (py * vx - 2.0 * sv * py * px / P2) / P2
+    a11 = (sv + py * vy - 2.0 * sv * py * py / P2) / P2
+    k00 = cw * a01
+    k01 = -cw * a00
+    k10 = cw * a11
+    k11 = -cw * a10
+    c00 = cw * px * px / P2
+    c01 = cw * px * py / P2
+    c11 = cw * py * py / P2
+    for a in range(4):
+        for b in range(4):
+            sc = Sg[g, a] * Sg[g, b]
+            sk = Sg[g, a] * dsdx[g, b]
+            Ct[j, 2 * a, 2 * b] += sc * c00
+            Ct[j, 2 * a, 2 * b + 1] += sc * c01
+            Ct[j, 2 * a + 1, 2 * b] += sc * c01
+            Ct[j, 2 * a + 1, 2 * b + 1] += sc * c11
+            Kt[j, 2 * a, 2 * b] += sk * k00
+            Kt[j, 2 * a, 2 * b + 1] += sk * k01
+            Kt[j, 2 * a + 1, 2 * b] += sk * k10
+            Kt[j, 2 * a + 1, 2 * b + 1] += sk * k11
 
 
 @njit(**JIT)

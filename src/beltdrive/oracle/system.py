@@ -237,6 +237,8 @@ def compile_drive(drive: Drive, reduction: str = "qr", contact: bool | None = No
         When the belt cannot be wrapped around the pulleys.
     """
     b = drive.belt
+    if b.transverse_damping_N_s_m2 > 0:
+        raise NotImplementedError("the oracle has no transverse damping (belt.transverse_damping_N_s_m2)")
     path = belt_path_of(drive)
     L0 = natural_length_of(drive, path)
     el = element_data(L0 / b.elements, b.density_kg_m3, b.youngs_modulus_Pa, b.damping_Pa_s, b.area_m2,
