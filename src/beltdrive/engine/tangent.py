@@ -29,6 +29,16 @@ __all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "iteration_
            "envelope_solve", "envelope_solve_sorted"]
 
 
+@njit(inline="always", **JIT)
+def _add_block(A, j, a, b, s, m00, m01, m10, m11):
+    """Add s times the 2x2 block [[m00, m01], [m10, m11]] to element j's matrix A at the (x, y)
+    dofs of its local nodal coordinates a (rows) and b (columns)."""
+    A[j, 2 * a, 2 * b] += s * m00
+    A[j, 2 * a, 2 * b + 1] += s * m01
+    A[j, 2 * a + 1, 2 * b] += s * m10
+    A[j, 2 * a + 1, 2 * b + 1] += s * m11
+
+
 @njit(**JIT)
 def element_tangents(belt, E, Ed):
     """Element tangent stiffness and damping ``(K_t, C_t)``, each (n, 8, 8) [N/m, N s/m], of the
@@ -68,14 +78,8 @@ def element_tangents(belt, E, Ed):
                 da = dsdx[g, a] * w
                 for b in range(4):
                     s = da * dsdx[g, b]
-                    Kt[j, 2 * a, 2 * b] += s * k00
-                    Kt[j, 2 * a, 2 * b + 1] += s * k01
-                    Kt[j, 2 * a + 1, 2 * b] += s * k10
-                    Kt[j, 2 * a + 1, 2 * b + 1] += s * k11
-                    Ct[j, 2 * a, 2 * b] += s * c00
-                    Ct[j, 2 * a, 2 * b + 1] += s * c01
-                    Ct[j, 2 * a + 1, 2 * b] += s * c01
-                    Ct[j, 2 * a + 1, 2 * b + 1] += s * c11
+                    _add_block(Kt, j, a, b, s, k00, k01, k10, k11)
+                    _add_block(Ct, j, a, b, s, c00, c01, c01, c11)
             if cT > 0.0:
                 _transverse_damping_tangents(Kt, Ct, Sg, dsdx, g, Ed, j, rx, ry, cT * w)
     return Kt, Ct
@@ -109,16 +113,8 @@ def _transverse_damping_tangents(Kt, Ct, Sg, dsdx, g, Ed, j, rx, ry, cw):
     c11 = cw * py * py / P2
     for a in range(4):
         for b in range(4):
-            sc = Sg[g, a] * Sg[g, b]
-            sk = Sg[g, a] * dsdx[g, b]
-            Ct[j, 2 * a, 2 * b] += sc * c00
-            Ct[j, 2 * a, 2 * b + 1] += sc * c01
-            Ct[j, 2 * a + 1, 2 * b] += sc * c01
-            Ct[j, 2 * a + 1, 2 * b + 1] += sc * c11
-            Kt[j, 2 * a, 2 * b] += sk * k00
-            Kt[j, 2 * a, 2 * b + 1] += sk * k01
-            Kt[j, 2 * a + 1, 2 * b] += sk * k10
-            Kt[j, 2 * a + 1, 2 * b + 1] += sk * k11
+            _add_block(Ct, j, a, b, Sg[g, a] * Sg[g, b], c00, c01, c01, c11)
+            _add_block(Kt, j, a, b, Sg[g, a] * dsdx[g, b], k00, k01, k10, k11)
 
 
 @njit(**JIT)
