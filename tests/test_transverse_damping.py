@@ -5,8 +5,9 @@ Checked against hand values on straight and curved elements: no force on a belt 
 own path (a straight belt sliding along itself, a ring turning rigidly about its centre), and on
 a straight belt moving obliquely the consistent load of the normal velocity's share alone, with
 the exact resultant c v L per element (the Gauss rule integrates the cubic shape functions
-exactly). The tangents are checked in ``test_tangent.py``; what the damping does to a drive's
-spans is in the README (*Stick-zone friction (issue 13)*, item 8).
+exactly); and the power balance of a free ring with the engine's forces. The tangents are
+checked in ``test_tangent.py``; what the damping does to a drive's spans is in the README
+(*Stick-zone friction (issue 13)*, items 8 and 9).
 """
 
 from __future__ import annotations
@@ -95,3 +96,65 @@ def test_negative_transverse_damping_is_refused():
     drive["belt"]["transverse_damping_N_s_m2"] = -1.0
     with pytest.raises(DriveFileError, match="transverse_damping_N_s_m2"):
         parse_drive(drive)
+
+
+def _ring_system(c: float, oval: float):
+    """The engine's 12-element free ring (no Kelvin damping) spinning at 20 m/s, with an
+    ovalisation velocity ``oval`` [m/s] * cos(2 phi) along the radius, and transverse damping c."""
+    from _foundation_util import ring_drive
+
+    drive = ring_drive(elements=12, eta=0.0, speed=20.0)
+    drive = drive.model_copy(update={"belt": drive.belt.model_copy(update={"transverse_damping_N_s_m2": c})})
+    s = build(drive)
+    y0 = s.y0.copy()
+    nq = s.nq
+    nodes = y0[:nq].reshape(-1, 4)
+    phi = np.arctan2(nodes[:, 1], nodes[:, 0])
+    nd = y0[nq:2 * nq].reshape(-1, 4)
+    nd[:, 0] += oval * np.cos(2 * phi) * np.cos(phi)
+    nd[:, 1] += oval * np.cos(2 * phi) * np.sin(phi)
+    return s, y0
+
+
+def _transverse_power(s, y, c):
+    """int c (n . r_dot)^2 dx over the belt [W], evaluated here with the element's own shape
+    functions at 8 Gauss points (not the engine's 5)."""
+    nq = s.nq
+    conn = s.model.belt.conn
+    E = gather_elements(np.ascontiguousarray(y[:nq]), conn)
+    Ed = gather_elements(np.ascontiguousarray(y[nq:2 * nq]), conn)
+    L = float(s.model.belt.wL.sum())
+    xg, wg = gauss(8)
+    S, Sx = shape(xg, L), shape_dx(xg, L)
+    P = 0.0
+    for j in range(E.shape[0]):
+        e, ed = E[j].reshape(4, 2), Ed[j].reshape(4, 2)
+        for g in range(xg.size):
+            rp = Sx[g] @ e
+            v = S[g] @ ed
+            n = np.array([-rp[1], rp[0]]) / np.hypot(*rp)
+            P += c * float(n @ v) ** 2 * wg[g] * L
+    return P
+
+
+@pytest.mark.parametrize("oval", [0.0, 1.0])
+def test_power_balance_of_a_ring(oval):
+    """qd^T M qdd + dU/dt = -int c (n . r_dot)^2 dx on a spinning, ovalising free ring without
+    Kelvin damping: the engine's damping force does exactly the work of the stated force law, and
+    a ring that only spins (oval = 0: it moves along itself) loses nothing to it."""
+    c = 5.0
+    s, y0 = _ring_system(c, oval)
+    nq = s.nq
+    q, qd = y0[:nq], y0[nq:2 * nq]
+    qdd = s.rhs(0.0, y0)[nq:2 * nq]
+    d = 1e-7
+    dUdt = (s.mesh.strain_energy(q + d * qd) - s.mesh.strain_energy(q - d * qd)) / (2 * d)
+    power = float(qd @ s.mesh.mbar @ qdd) + dUdt
+    P = _transverse_power(s, y0, c)
+    speed_scale = c * 20.0**2 * 1.0  # c v^2 L: the loss if the 20 m/s were all normal
+    if oval == 0.0:
+        assert P < 1e-6 * speed_scale
+        assert abs(power) < 1e-6 * speed_scale
+    else:
+        assert P > 1.0  # W: a state with real transverse motion (c 1 m/s^2 * ~1/2 m)
+        assert abs(power / -P - 1.0) < 1e-6
