@@ -112,11 +112,17 @@ def analyse(run: Path, n_lines: int = 3) -> dict:
     return {"run": str(run), "window_s": [w0, w1], "nyquist_Hz": 0.5 / float(np.median(np.diff(t))), "spans": spans}
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("runs", nargs="+", type=Path)
+def run_dir_arguments(doc: str, argv=None) -> argparse.Namespace:
+    """The command line of a script that reads finished runs: ``RUN_DIR [RUN_DIR ...]
+    [--json FILE]`` (``args.runs``, ``args.json``), described by the first paragraph of ``doc``."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+", type=Path, help="beltdrive run directories")
     ap.add_argument("--json", type=Path, help="write the results to this file")
-    args = ap.parse_args(argv)
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = run_dir_arguments(__doc__, argv)
     res = [analyse(r) for r in args.runs]
     for r in res:
         print(f"{r['run']} (window {r['window_s'][0]}-{r['window_s'][1]} s, lines resolved below {r['nyquist_Hz']:.0f} Hz)")

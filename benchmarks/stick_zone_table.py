@@ -12,12 +12,14 @@ settings the studies change (integrator, elements, step, transverse damping, edg
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 from beltdrive.report import steady_report
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from span_transverse import run_dir_arguments  # noqa: E402
 
 
 def slip_start_deg(zones: list) -> float:
@@ -58,10 +60,7 @@ def row(run: Path) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("runs", nargs="+", type=Path)
-    ap.add_argument("--json", type=Path, help="write the rows to this file")
-    args = ap.parse_args(argv)
+    args = run_dir_arguments(__doc__, argv)
     rows = [row(r) for r in args.runs]
     for x in rows:
         dev = 100.0 * (x["speed_loss_rad_s"] / x["speed_loss_creep_kinematics_rad_s"] - 1.0)
