@@ -18,63 +18,27 @@ resolves up to 500 Hz).
     PYTHONPATH=src python benchmarks/span_transverse.py RUN_DIR [RUN_DIR ...] [--json FILE]
 
 Pulley centres are taken where the drive puts them (eccentric or moving pulleys are not
-followed).
+followed). The measurement is :func:`beltdrive.report.span_transverse_lines`, which `beltdrive
+report` prints too; this script prints three lines per station and writes them as JSON.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from beltdrive.element import shape
-from beltdrive.engine.build import belt_path_of, natural_length_of
-from beltdrive.geometry import stretch_from_tension
+from beltdrive.engine.build import belt_path_of
 from beltdrive.model import parse_drive
-from beltdrive.report import tension_lines
-
-#: stations along each span, fractions of its length
-STATIONS = (0.25, 0.5, 0.75)
-#: Hermite sample points per element
-SAMPLES = 41
-
-
-def string_modes(T: float, lam: float, rhoA: float, EI: float, l: float, v: float, n_max: int = 4) -> list[float]:
-    """Natural frequencies [Hz] of the first ``n_max`` transverse modes of a moving string (module
-    docstring): tension T [N], stretch lam, mass per unstretched length rhoA [kg/m], bending
-    stiffness EI [N m^2], length l [m], speed v [m/s]."""
-    c = math.sqrt(T * lam / rhoA)
-    return [n * (c * c - v * v) / (2.0 * l * c) * math.sqrt(1.0 + EI * (n * math.pi / l) ** 2 / T)
-            for n in range(1, n_max + 1)]
-
-
-def span_displacements(nodes: np.ndarray, L: float, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-    """Transverse displacement [m] at the ``STATIONS`` of the span ``start``-``end`` for each output
-    time of ``nodes`` (time, node, [x, y, dx/dX, dy/dX]) of a closed belt of elements of length L."""
-    e = (end - start) / np.linalg.norm(end - start)
-    nrm = np.array([-e[1], e[0]])
-    l = float(np.linalg.norm(end - start))
-    S = shape(np.linspace(0.0, 1.0, SAMPLES), L)
-    out = np.full((nodes.shape[0], len(STATIONS)), np.nan)
-    for k in range(nodes.shape[0]):
-        ri = nodes[k]
-        rj = np.roll(ri, -1, axis=0)
-        X = S[:, 0, None] * ri[None, :, 0] + S[:, 1, None] * ri[None, :, 2] + S[:, 2, None] * rj[None, :, 0] + S[:, 3, None] * rj[None, :, 2]
-        Y = S[:, 0, None] * ri[None, :, 1] + S[:, 1, None] * ri[None, :, 3] + S[:, 2, None] * rj[None, :, 1] + S[:, 3, None] * rj[None, :, 3]
-        d = np.stack([X.ravel() - start[0], Y.ravel() - start[1]], axis=1)
-        u = d @ e
-        w = d @ nrm
-        m = (u > -0.05 * l) & (u < 1.05 * l) & (np.abs(w) < 0.1 * l)
-        o = np.argsort(u[m])
-        out[k] = np.interp(np.array(STATIONS) * l, u[m][o], w[m][o])
-    return out
-
+from beltdrive.report import span_transverse_lines, tension_lines
 
 def analyse(run: Path, n_lines: int = 3) -> dict:
+    """Per free span of the run: length, mean mid-span tension, the belt speed there, the string
+    modes, the transverse lines at the stations (:func:`beltdrive.report.span_transverse_lines`,
+    in um) and the mid-span tension's lines."""
     import xarray as xr
 
     with xr.open_dataset(run / "results.nc") as ds:
@@ -83,31 +47,15 @@ def analyse(run: Path, n_lines: int = 3) -> dict:
         w0, w1 = summary.get("window_s") or drive.output.window_s
         sel = ds.sel(time=slice(w0, w1)).load()
     t = sel["time"].values
-    b = drive.belt
-    path = belt_path_of(drive)
-    L = natural_length_of(drive, path) / b.elements
-    rhoA = b.density_kg_m3 * b.area_m2
-    EA = b.youngs_modulus_Pa * b.area_m2
-    EI = b.youngs_modulus_Pa * b.inertia_m4
-    route = b.route or [p.name for p in drive.pulleys]
-    pulleys = {p.name: p for p in drive.pulleys}
+    route = drive.belt.route or [p.name for p in drive.pulleys]
+    trans = span_transverse_lines(sel, drive, (w0, w1), n_lines)
     spans = []
-    for i, sp in enumerate(path.spans):
-        T = float(np.mean(sel["span_tension_N"].values[:, i]))
-        lam = float(stretch_from_tension(EA, T))
-        to = pulleys[route[sp.to_pulley]]
-        omega = float(np.mean(np.abs(sel["omega_rad_s"].values[:, drive.pulleys.index(to)])))
-        v = omega * to.radius_m
-        w = span_displacements(sel["nodes"].values, L, np.asarray(sp.start), np.asarray(sp.end))
-        stations = []
-        for s, frac in enumerate(STATIONS):
-            ws = w[:, s] - np.mean(w[:, s])
-            stations.append({"fraction": frac, "std_um": float(np.std(ws) * 1e6),
-                             "lines_Hz_um": [(f, a * 1e6) for f, a in tension_lines(t, ws, n_lines)]})
+    for i, (sp, tr) in enumerate(zip(belt_path_of(drive).spans, trans)):
+        stations = [{"fraction": x["fraction"], "std_um": x["std_m"] * 1e6,
+                     "lines_Hz_um": [(f, a * 1e6) for f, a in x["lines"]]} for x in tr["stations"]]
         spans.append({"from": route[sp.from_pulley], "to": route[sp.to_pulley], "length_m": float(sp.length),
-                      "tension_N": T, "speed_m_s": v,
-                      "string_modes_Hz": string_modes(T, lam, rhoA, EI, float(sp.length), v),
-                      "transverse": stations,
+                      "tension_N": float(np.mean(sel["span_tension_N"].values[:, i])),
+                      "string_modes_Hz": tr["string_modes_Hz"], "transverse": stations,
                       "tension_lines_Hz_N": tension_lines(t, sel["span_tension_N"].values[:, i], n_lines)})
     return {"run": str(run), "window_s": [w0, w1], "nyquist_Hz": 0.5 / float(np.median(np.diff(t))), "spans": spans}
 

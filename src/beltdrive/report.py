@@ -23,6 +23,7 @@ computes, over the averaging window:
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,10 @@ from .model import Drive, parse_drive
 from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
-           "format_report"]
+           "span_transverse_lines", "span_displacements", "string_modes", "format_report"]
+
+#: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
+SPAN_STATIONS = (0.25, 0.5, 0.75)
 
 #: the stick zone of :func:`stick_friction_scatter` starts at this wrap angle [deg] (the entry
 #: transient of bending and penalty contact lies before it)
@@ -208,6 +212,108 @@ def tension_lines(t: np.ndarray, T: np.ndarray, n_lines: int = 1) -> list[tuple[
     return [(float(f[i]), float(A[i])) for i in peaks[:n_lines]]
 
 
+def string_modes(T: float, lam: float, rhoA: float, EI: float, l: float, v: float, n_max: int = 4) -> list[float]:
+    """Natural frequencies [Hz] of the first ``n_max`` transverse modes of a moving string with
+    bending stiffness, pinned at both ends:
+    ``f_n = n (c^2 - v^2) / (2 l c) sqrt(1 + EI (n pi / l)^2 / T)``, ``c = sqrt(T lam / rhoA)``
+    (tension T [N], stretch lam, mass per unstretched length rhoA [kg/m], bending stiffness EI
+    [N m^2], length l [m], belt speed v [m/s])."""
+    c = math.sqrt(T * lam / rhoA)
+    return [n * (c * c - v * v) / (2.0 * l * c) * math.sqrt(1.0 + EI * (n * math.pi / l) ** 2 / T)
+            for n in range(1, n_max + 1)]
+
+
+def span_displacements(nodes: np.ndarray, L: float, start, end, stations=SPAN_STATIONS,
+                       samples: int = 41) -> np.ndarray:
+    """Transverse displacement [m] of a closed belt at ``stations`` (fractions) of the straight line
+    ``start``-``end`` [m], normal to it (positive to its left), for each time of ``nodes`` (time,
+    node, [x, y, dx/dX, dy/dX]) of elements of unstretched length L [m]: the belt's Hermite (ANCF)
+    curve sampled at ``samples`` points per element, interpolated along the line; NaN where the
+    belt does not pass."""
+    from .element import shape
+
+    start = np.asarray(start, dtype=float)
+    end = np.asarray(end, dtype=float)
+    l = float(np.linalg.norm(end - start))
+    e = (end - start) / l
+    nrm = np.array([-e[1], e[0]])
+    S = shape(np.linspace(0.0, 1.0, samples), L)
+    at = np.asarray(stations, dtype=float) * l
+    out = np.full((nodes.shape[0], at.size), np.nan)
+    for k in range(nodes.shape[0]):
+        ri = nodes[k]
+        rj = np.roll(ri, -1, axis=0)
+        X = S[:, 0, None] * ri[None, :, 0] + S[:, 1, None] * ri[None, :, 2] + S[:, 2, None] * rj[None, :, 0] + S[:, 3, None] * rj[None, :, 2]
+        Y = S[:, 0, None] * ri[None, :, 1] + S[:, 1, None] * ri[None, :, 3] + S[:, 2, None] * rj[None, :, 1] + S[:, 3, None] * rj[None, :, 3]
+        d = np.stack([X.ravel() - start[0], Y.ravel() - start[1]], axis=1)
+        u = d @ e
+        w = d @ nrm
+        m = (u > -0.05 * l) & (u < 1.05 * l) & (np.abs(w) < 0.1 * l)
+        if np.count_nonzero(m) < 2:
+            continue
+        o = np.argsort(u[m])
+        out[k] = np.interp(at, u[m][o], w[m][o], left=np.nan, right=np.nan)
+    return out
+
+
+def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines: int = 1) -> list[dict]:
+    """The transverse vibration of each free span (running order) over ``window`` [s], from the
+    output nodes (``nodes``): at each of ``SPAN_STATIONS`` the standard deviation [m] of the
+    displacement normal to the span's initial tangent line (:func:`span_displacements`) and its
+    ``n_lines`` strongest lines ``(frequency [Hz], amplitude [m])`` (:func:`tension_lines`);
+    ``string_modes_Hz``, the first four modes of the moving string at the span's mean mid-span
+    tension and the surface speed of the pulley it runs onto (:func:`string_modes`). Moving or
+    eccentric pulley centres are not followed. An empty list without nodes, spans or 8 samples.
+
+    On the paper's drive the spans' lines are these modes (README, *Stick-zone friction (issue
+    13)*, item 8)."""
+    if "nodes" not in ds or "span_tension_N" not in ds:
+        return []
+    sel = ds.sel(time=slice(window[0], window[1]))
+    t = sel["time"].values
+    if t.size < 8:
+        return []
+    from .engine.build import belt_path_of, natural_length_of
+
+    if any(p.tensioner is not None for p in drive.pulleys):
+        from .layout_steady import rest_state
+
+        rest = rest_state(drive)
+        path, L0 = rest.path, rest.natural_length_m
+    else:
+        path = belt_path_of(drive)
+        L0 = natural_length_of(drive, path)
+    if not path.spans:
+        return []
+    b = drive.belt
+    L = L0 / b.elements
+    rhoA = b.density_kg_m3 * b.area_m2
+    EA = b.youngs_modulus_Pa * b.area_m2
+    EI = b.youngs_modulus_Pa * b.inertia_m4
+    route = b.route or [p.name for p in drive.pulleys]
+    by_name = {p.name: p for p in drive.pulleys}
+    pulley_names = [str(x) for x in sel["pulley"].values]
+    nodes = sel["nodes"].values
+    T_all = sel["span_tension_N"].values
+    out = []
+    for i, sp in enumerate(path.spans):
+        T = float(np.mean(T_all[:, i]))
+        to = by_name[route[sp.to_pulley]]
+        v = float(np.mean(np.abs(sel["omega_rad_s"].values[:, pulley_names.index(to.name)]))) * to.radius_m
+        modes = string_modes(T, stretch_from_tension(EA, T), rhoA, EI, float(sp.length), v) if T > 0 else []
+        w = span_displacements(nodes, L, sp.start, sp.end)
+        stations = []
+        for k, frac in enumerate(SPAN_STATIONS):
+            ws = w[:, k]
+            if np.isnan(ws).any():
+                stations.append({"fraction": frac, "std_m": float("nan"), "lines": []})
+                continue
+            ws = ws - ws.mean()
+            stations.append({"fraction": frac, "std_m": float(ws.std()), "lines": tension_lines(t, ws, n_lines)})
+        out.append({"stations": stations, "string_modes_Hz": modes})
+    return out
+
+
 def _drive_of(ds):
     return parse_drive(json.loads(ds.attrs["drive_json"]))
 
@@ -289,6 +395,10 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     vib = span_tension_lines(ds, window)
     if vib and len(vib) == len(spans):
         rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
+        trans = span_transverse_lines(ds, drive, window)
+        if len(trans) == len(vib):
+            for sv, tr in zip(rep["span_vibration"], trans):
+                sv["transverse"] = tr
     from .energy import energy_balance
 
     r = max(summary.get("resumed_from_t_s") or [], default=None)  # the energy sums restart at each resume
@@ -349,6 +459,16 @@ def format_report(rep: dict) -> str:
         top = ", ".join(f"{fr:.4g} Hz {a:.3g} N" for fr, a in sv["lines"]) or "-"
         lines.append(f"  span {sv['from'] + ' -> ' + sv['to']:<24} tension std {sv['std_N']:.3g} N, strongest line "
                      f"{top} (resolved below {sv['nyquist_Hz']:.4g} Hz)")
+        tr = sv.get("transverse")
+        if tr:
+            st = [x for x in tr["stations"] if x["lines"]]
+            if st:
+                big = max(st, key=lambda x: x["lines"][0][1])
+                f, a = big["lines"][0]
+                modes = ", ".join(f"{m:.4g}" for m in tr["string_modes_Hz"])
+                stds = " / ".join(f"{x['std_m'] * 1e6:.0f}" for x in tr["stations"])
+                lines.append(f"    transverse: std {stds} um at 1/4, 1/2, 3/4 of the span, strongest line {f:.4g} Hz "
+                             f"{a * 1e6:.0f} um at {big['fraction']:g} of it; string modes {modes} Hz")
     if "energy_balance" in rep:
         from .energy import format_energy_balance
 
