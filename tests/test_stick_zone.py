@@ -20,7 +20,7 @@ import pytest
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.simulation import simulate
 from beltdrive.model import parse_drive
-from beltdrive.report import span_tension_lines, stick_friction_scatter
+from beltdrive.report import span_tension_lines, span_transverse_lines, stick_friction_scatter
 
 OMEGA = 60.0  # rad/s
 R = 0.08  # m
@@ -91,6 +91,14 @@ def test_summary_carries_the_scatter_ratio(run):
     for sp, ln in zip(run.summary["spans"], sv, strict=True):
         assert sp["tension_std_N"] == pytest.approx(ln["std_N"], rel=1e-12)
         assert (sp["tension_line_Hz"], sp["tension_line_amplitude_N"]) == pytest.approx(ln["lines"][0], rel=1e-12)
+    # and its transverse vibration (beltdrive.report.span_transverse_lines): the largest station
+    # standard deviation and the strongest line of any station
+    tr = span_transverse_lines(run.dataset(), _drive(), (0.05, 0.1))
+    for sp, t in zip(run.summary["spans"], tr, strict=True):
+        assert sp["transverse_std_m"] == pytest.approx(max(x["std_m"] for x in t["stations"]), rel=1e-12)
+        top = max((x["lines"][0] for x in t["stations"]), key=lambda fa: fa[1])
+        assert (sp["transverse_line_Hz"], sp["transverse_line_amplitude_m"]) == pytest.approx(top, rel=1e-12)
+        assert 0 < sp["transverse_std_m"] < 1e-2  # a real, small vibration (m)
 
 
 def _wrap_samples(time, ang_deg, sets, fN, fT):
