@@ -60,12 +60,15 @@ def analyse(run: Path, n_lines: int = 3) -> dict:
     return {"run": str(run), "window_s": [w0, w1], "nyquist_Hz": 0.5 / float(np.median(np.diff(t))), "spans": spans}
 
 
-def run_dir_arguments(doc: str, argv=None) -> argparse.Namespace:
+def run_dir_arguments(doc: str, argv=None, extra=()) -> argparse.Namespace:
     """The command line of a script that reads finished runs: ``RUN_DIR [RUN_DIR ...]
-    [--json FILE]`` (``args.runs``, ``args.json``), described by the first paragraph of ``doc``."""
+    [--json FILE]`` (``args.runs``, ``args.json``) and the ``extra`` (option, help) file options,
+    described by the first paragraph of ``doc``."""
     ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     ap.add_argument("runs", nargs="+", type=Path, help="beltdrive run directories")
     ap.add_argument("--json", type=Path, help="write the results to this file")
+    for opt, text in extra:
+        ap.add_argument(opt, type=Path, help=text)
     return ap.parse_args(argv)
 
 

@@ -7,7 +7,7 @@ boundary of each pulley, the largest penetration and the mid-span tension's stan
 deviation of each span, from :func:`beltdrive.report.steady_report`; in the JSON rows also the
 settings the studies change (integrator, elements, step, transverse damping, edge points, radii).
 
-    PYTHONPATH=src python benchmarks/stick_zone_table.py RUN_DIR [RUN_DIR ...] [--json FILE]
+    PYTHONPATH=src python benchmarks/stick_zone_table.py RUN_DIR [RUN_DIR ...] [--json FILE] [--plot PNG]
 """
 
 from __future__ import annotations
@@ -59,9 +59,58 @@ def row(run: Path) -> dict:
             "span_tension_std_N": [s["std_N"] for s in r.get("span_vibration", [])]}
 
 
+def plot_ratios(rows: list[dict], path: Path) -> None:
+    """The issue's ratio of each pulley against the element count, one line per group of runs of
+    the paper's drive (equal radii, Eq. (41) driver) that share integrator, step, transverse
+    damping and edge points; the target 0.05 dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups: dict = {}
+    for x in rows:
+        st = x["settings"]
+        if (len(set(st["radii_m"])) != 1 or st["driver_profile"] != "ramp" or st["youngs_modulus_Pa"] != 1e8
+                or st["transverse_damping_N_s_m2"] not in (0.0, 24.0)):
+            continue
+        edge = "edge points" if st["wrap_edge_points"] else "no edge points"
+        # RK4 takes the step each mesh needs (one group per contact setting); Moreau-Jean one per step
+        h = st["step_s"] if st["integrator"] == "moreau_jean" else None
+        if st["integrator"] == "rk4" and st["step_s"] < 1.2e-6 and st["elements"] == 40:
+            continue  # the five-times-smaller model step, a single point
+        key = (st["integrator"], h, st["transverse_damping_N_s_m2"], edge)
+        groups.setdefault(key, {})[st["elements"]] = x["ratio"]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6), sharey=True)
+    colors = plt.get_cmap("tab20").colors
+    for i, (key, pts) in enumerate(sorted(groups.items(), key=lambda kv: str(kv[0]))):
+        if len(pts) < 2:
+            continue
+        n = sorted(pts)
+        integ, h, c, edge = key
+        label = (f"Moreau-Jean {h:g} s" if integ == "moreau_jean" else "RK4") + f", c = {c:g}, {edge}"
+        style = "-" if c > 0 else ":"
+        for k, ax in enumerate(axes):
+            ax.plot(n, [pts[e][k] for e in n], style, marker="o", ms=3, color=colors[i % 20], label=label)
+    for k, ax in enumerate(axes):
+        ax.axhline(0.05, color="k", ls="--", lw=0.8)
+        ax.set_xlabel("elements")
+        ax.set_title(["driver", "driven"][k])
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("stick-zone friction scatter ratio (issue 13)")
+    fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, loc="lower center", ncol=3)
+    fig.suptitle("paper's drive: scatter ratio against the mesh; solid: transverse damping 24 N s/m^2, "
+                 "dotted: none; dashed: the target", fontsize=9)
+    fig.tight_layout(rect=(0, 0.16, 1, 0.96))
+    fig.savefig(path, dpi=130)
+
+
 def main(argv=None) -> int:
-    args = run_dir_arguments(__doc__, argv)
+    args = run_dir_arguments(__doc__, argv, extra=[("--plot", "plot the ratios against the element count into this file")])
     rows = [row(r) for r in args.runs]
+    if args.plot:
+        plot_ratios(rows, args.plot)
     for x in rows:
         dev = 100.0 * (x["speed_loss_rad_s"] / x["speed_loss_creep_kinematics_rad_s"] - 1.0)
         spans = " / ".join(f"{s:.2f}" for s in x["span_tension_std_N"])
