@@ -395,7 +395,10 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     vib = span_tension_lines(ds, window)
     if vib and len(vib) == len(spans):
         rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
-        trans = span_transverse_lines(ds, drive, window)
+        try:
+            trans = span_transverse_lines(ds, drive, window)
+        except (ValueError, KeyError, IndexError):  # a layout the measure does not cover
+            trans = []
         if len(trans) == len(vib):
             for sv, tr in zip(rep["span_vibration"], trans):
                 sv["transverse"] = tr
