@@ -38,6 +38,8 @@ def settings(run: Path) -> dict:
             "step_s": d["solver"]["step_s"], "theta": d["solver"].get("theta"),
             "transverse_damping_N_s_m2": d["belt"].get("transverse_damping_N_s_m2", 0.0),
             "wrap_edge_points": d["contact"].get("wrap_edge_points"),
+            "model_step_s": d["contact"].get("model_step_s"),
+            "tangential_velocity_tol_m_s": d["contact"].get("tangential_velocity_tol_m_s"),
             "radii_m": [p["radius_m"] for p in d["pulleys"]],
             "driver_profile": d["pulleys"][0]["drive"]["profile"]["type"],
             "youngs_modulus_Pa": d["belt"]["youngs_modulus_Pa"]}
