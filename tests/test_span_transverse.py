@@ -6,7 +6,9 @@ Checked on synthetic samples: the paper's belt laid on its path, one span displa
 standing shape w(u, t) = a sin^2(pi u / l) sin(2 pi f t) (zero slope at both
 tangent points, so the nodes on the pulleys stay where they are), slopes moved consistently; the
 measure must return a at mid-span and a/2 at the quarter points at the frequency f, and nothing
-on the other span. The string modes against the textbook limits.
+on the other span. The string modes against the textbook limits. And the model itself: a
+span's free transverse vibration against the string's first mode, the paper's damping (almost
+none) and the transverse damping's decay rate c / (2 rho A).
 """
 
 from __future__ import annotations
@@ -95,3 +97,82 @@ def test_no_nodes_no_measure():
     ds, drive = _synthetic()
     assert span_transverse_lines(ds.drop_vars("nodes"), drive, (0.0, 1.0)) == []
     assert span_transverse_lines(ds, drive, (0.0, 0.005)) == []  # fewer than 8 samples
+
+
+def _span_drive(c: float):
+    """The paper's belt (Kelvin damping 5000 Pa s) at rest on two fixed pulleys of R 0.08 m,
+    0.25 m apart, under 300 N, with transverse damping c [N s/m^2]."""
+    from beltdrive.model import parse_drive
+
+    pulley = {"radius_m": 0.08, "inertia_kg_m2": 0.02, "friction": 0.8,
+              "drive": {"kind": "speed", "profile": {"type": "constant", "value": 0.0}}}
+    return parse_drive({
+        "name": "span_free_vibration",
+        "belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1e8, "damping_Pa_s": 5000.0, "area_m2": 1e-4,
+                 "inertia_m4": 2.08e-10, "elements": 40, "initial_tension_N": 300.0,
+                 "transverse_damping_N_s_m2": c},
+        "pulleys": [{"name": "a", "center_m": [0.0, 0.0], **pulley}, {"name": "b", "center_m": [0.25, 0.0], **pulley}],
+        "contact": {"model_step_s": 4e-6},
+        "solver": {"step_s": 5e-6, "t_end_s": 0.1, "progress": False}})
+
+
+def _free_vibration(y_settled, c: float):
+    """Mid-span transverse displacement [m] over 0.1 s after a first-mode velocity 0.05 m/s *
+    sin(pi u / l) is given to the settled span's nodes; times [s]."""
+    from beltdrive.engine import SaveAt, build, integrate
+    from beltdrive.report import span_displacements
+
+    drive = _span_drive(c)
+    s = build(drive)
+    nq = s.nq
+    path = belt_path_of(drive)
+    L = natural_length_of(drive, path) / drive.belt.elements
+    sp = path.spans[0]
+    e = (sp.end - sp.start) / sp.length
+    nrm = np.array([-e[1], e[0]])
+    y0 = y_settled.copy()
+    nodes, nd = y0[:nq].reshape(-1, 4), y0[nq:2 * nq].reshape(-1, 4)
+    u = (nodes[:, :2] - sp.start) @ e
+    on = (u > 0) & (u < sp.length) & (np.abs((nodes[:, :2] - sp.start) @ nrm) < 2e-3)
+    lam = np.linalg.norm(nodes[:, 2:], axis=1)
+    nd[on, :2] += (0.05 * np.sin(math.pi * u[on] / sp.length))[:, None] * nrm
+    nd[on, 2:] += (0.05 * math.pi / sp.length * np.cos(math.pi * u[on] / sp.length) * lam[on])[:, None] * nrm
+    ts, w = [], []
+
+    def sample(t, y):
+        ts.append(t)
+        w.append(span_displacements(y[:nq].reshape(1, -1, 4), L, sp.start, sp.end, stations=(0.5,))[0, 0])
+
+    res = integrate(s.model, s.data, y0, 0.1, 5e-6, SaveAt(every=10), sample)
+    assert res.success and on.sum() >= 8
+    return np.array(ts), np.array(w) - np.mean(w[len(w) // 2:]), sp
+
+
+def test_free_transverse_vibration_of_a_span():
+    """A span's first transverse mode, free (the belt at rest on fixed pulleys, settled first with
+    strong transverse damping): its frequency is the string's with bending stiffness (pinned at the
+    tangent points) to 5 % (measured -2.8 %: the contact at the span's ends is no ideal pin); the
+    paper's model (Kelvin damping in the axial strain only) leaves it almost undamped, decay rate
+    under 1 /s (measured 0.53 /s, a damping ratio of 0.08 %); and transverse damping c adds
+    exactly c / (2 rho A) to the decay rate (measured within 0.3 %; the test asks 3 %)."""
+    from scipy.signal import hilbert
+
+    from beltdrive.engine import SaveAt, build, integrate
+
+    settle = build(_span_drive(50.0))
+    y_settled = integrate(settle.model, settle.data, settle.y0.copy(), 0.06, 5e-6, SaveAt(every=12000),
+                          lambda t, y: None).y.copy()
+    rates = {}
+    for c in (0.0, 2.0):
+        t, w, sp = _free_vibration(y_settled, c)
+        up = np.where((w[:-1] < 0) & (w[1:] >= 0))[0]
+        tz = t[up] - w[up] * (t[up + 1] - t[up]) / (w[up + 1] - w[up])
+        f = (len(tz) - 1) / (tz[-1] - tz[0])
+        env = np.abs(hilbert(w))
+        m = (t > 0.01) & (t < 0.09)
+        rates[c] = -np.polyfit(t[m], np.log(env[m]), 1)[0]
+        assert np.abs(w).max() > 2e-5  # a real vibration (m)
+        f1 = string_modes(300.0, 1.0 + 300.0 / 1e4, 0.1036, 1e8 * 2.08e-10, float(sp.length), 0.0, 1)[0]
+        assert abs(f / f1 - 1.0) < 0.05
+    assert 0.0 < rates[0.0] < 1.0
+    assert (rates[2.0] - rates[0.0]) == pytest.approx(2.0 / (2 * 0.1036), rel=0.03)
