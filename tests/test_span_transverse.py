@@ -125,9 +125,7 @@ def _free_vibration(y_settled, c: float):
     drive = _span_drive(c)
     s = build(drive)
     nq = s.nq
-    path = belt_path_of(drive)
-    L = natural_length_of(drive, path) / drive.belt.elements
-    sp = path.spans[0]
+    sp = s.path.spans[0]
     e = (sp.end - sp.start) / sp.length
     nrm = np.array([-e[1], e[0]])
     y0 = y_settled.copy()
@@ -141,7 +139,7 @@ def _free_vibration(y_settled, c: float):
 
     def sample(t, y):
         ts.append(t)
-        w.append(span_displacements(y[:nq].reshape(1, -1, 4), L, sp.start, sp.end, stations=(0.5,))[0, 0])
+        w.append(span_displacements(y[:nq].reshape(1, -1, 4), s.mesh, sp.start, sp.end, stations=(0.5,))[0, 0])
 
     res = integrate(s.model, s.data, y0, 0.1, 5e-6, SaveAt(every=10), sample)
     assert res.success and on.sum() >= 8

@@ -25,6 +25,7 @@ __all__ = [
     "shape",
     "shape_dx",
     "shape_dxx",
+    "centre_line",
     "ElementData",
     "element_data",
     "AXIAL_POINTS_FULL",
@@ -61,6 +62,13 @@ def shape_dx(xi: np.ndarray, L: float) -> np.ndarray:
         ],
         axis=-1,
     )
+
+
+def centre_line(E: np.ndarray, L: float, per_element: int) -> np.ndarray:
+    """(n, per_element + 1, 2) points [m] of the centre line r = S(x) e of the elements with
+    coordinates E (n, 8: r1, r1', r2, r2') and length L [m], at equal steps of x along each."""
+    S = shape(np.linspace(0.0, 1.0, per_element + 1), L)
+    return np.stack([E[:, 0::2] @ S.T, E[:, 1::2] @ S.T], axis=-1)
 
 
 def shape_dxx(xi: np.ndarray, L: float) -> np.ndarray:

@@ -34,7 +34,8 @@ from .model import Drive, parse_drive
 from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
-           "span_transverse_lines", "span_displacements", "string_modes", "format_report"]
+           "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
+           "string_modes", "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
 SPAN_STATIONS = (0.25, 0.5, 0.75)
@@ -223,29 +224,24 @@ def string_modes(T: float, lam: float, rhoA: float, EI: float, l: float, v: floa
             for n in range(1, n_max + 1)]
 
 
-def span_displacements(nodes: np.ndarray, L: float, start, end, stations=SPAN_STATIONS,
-                       samples: int = 41) -> np.ndarray:
-    """Transverse displacement [m] of a closed belt at ``stations`` (fractions) of the straight line
+def span_displacements(nodes: np.ndarray, mesh, start, end, stations=SPAN_STATIONS,
+                       per_element: int = 40) -> np.ndarray:
+    """Transverse displacement [m] of the belt at ``stations`` (fractions) of the straight line
     ``start``-``end`` [m], normal to it (positive to its left), for each time of ``nodes`` (time,
-    node, [x, y, dx/dX, dy/dX]) of elements of unstretched length L [m]: the belt's Hermite (ANCF)
-    curve sampled at ``samples`` points per element, interpolated along the line; NaN where the
-    belt does not pass."""
-    from .element import shape
+    node, [x, y, dx/dX, dy/dX]) of the belt ``mesh`` (``nodes_to_elements``, ``element.L``): its
+    centre line (:func:`beltdrive.element.centre_line`, ``per_element`` steps per element)
+    interpolated along the line; NaN where the belt does not pass."""
+    from .element import centre_line
 
     start = np.asarray(start, dtype=float)
     end = np.asarray(end, dtype=float)
     l = float(np.linalg.norm(end - start))
     e = (end - start) / l
     nrm = np.array([-e[1], e[0]])
-    S = shape(np.linspace(0.0, 1.0, samples), L)
     at = np.asarray(stations, dtype=float) * l
     out = np.full((nodes.shape[0], at.size), np.nan)
     for k in range(nodes.shape[0]):
-        ri = nodes[k]
-        rj = np.roll(ri, -1, axis=0)
-        X = S[:, 0, None] * ri[None, :, 0] + S[:, 1, None] * ri[None, :, 2] + S[:, 2, None] * rj[None, :, 0] + S[:, 3, None] * rj[None, :, 2]
-        Y = S[:, 0, None] * ri[None, :, 1] + S[:, 1, None] * ri[None, :, 3] + S[:, 2, None] * rj[None, :, 1] + S[:, 3, None] * rj[None, :, 3]
-        d = np.stack([X.ravel() - start[0], Y.ravel() - start[1]], axis=1)
+        d = centre_line(mesh.nodes_to_elements(nodes[k]), mesh.element.L, per_element).reshape(-1, 2) - start
         u = d @ e
         w = d @ nrm
         m = (u > -0.05 * l) & (u < 1.05 * l) & (np.abs(w) < 0.1 * l)
@@ -256,14 +252,17 @@ def span_displacements(nodes: np.ndarray, L: float, start, end, stations=SPAN_ST
     return out
 
 
-def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines: int = 1) -> list[dict]:
+def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines: int = 1,
+                          system=None) -> list[dict]:
     """The transverse vibration of each free span (running order) over ``window`` [s], from the
     output nodes (``nodes``): at each of ``SPAN_STATIONS`` the standard deviation [m] of the
     displacement normal to the span's initial tangent line (:func:`span_displacements`) and its
     ``n_lines`` strongest lines ``(frequency [Hz], amplitude [m])`` (:func:`tension_lines`);
     ``string_modes_Hz``, the first four modes of the moving string at the span's mean mid-span
-    tension and the surface speed of the pulley it runs onto (:func:`string_modes`). Moving or
-    eccentric pulley centres are not followed. An empty list without nodes, spans or 8 samples.
+    tension and the surface speed of the pulley it runs onto (:func:`string_modes`). The spans and
+    the mesh are the compiled drive's (``system``, default :func:`beltdrive.engine.build.build` of
+    ``drive``); moving or eccentric pulley centres are not followed. An empty list without nodes,
+    spans or 8 samples.
 
     On the paper's drive the spans' lines are these modes (README, *Stick-zone friction (issue
     13)*, item 8)."""
@@ -273,35 +272,27 @@ def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines
     t = sel["time"].values
     if t.size < 8:
         return []
-    from .engine.build import belt_path_of, natural_length_of
+    if system is None:
+        from .engine.build import build
 
-    if any(p.tensioner is not None for p in drive.pulleys):
-        from .layout_steady import rest_state
-
-        rest = rest_state(drive)
-        path, L0 = rest.path, rest.natural_length_m
-    else:
-        path = belt_path_of(drive)
-        L0 = natural_length_of(drive, path)
-    if not path.spans:
+        system = build(drive)
+    if not system.path.spans:
         return []
     b = drive.belt
-    L = L0 / b.elements
-    rhoA = b.density_kg_m3 * b.area_m2
     EA = b.youngs_modulus_Pa * b.area_m2
-    EI = b.youngs_modulus_Pa * b.inertia_m4
     route = b.route or [p.name for p in drive.pulleys]
     by_name = {p.name: p for p in drive.pulleys}
     pulley_names = [str(x) for x in sel["pulley"].values]
     nodes = sel["nodes"].values
     T_all = sel["span_tension_N"].values
     out = []
-    for i, sp in enumerate(path.spans):
+    for i, sp in enumerate(system.path.spans):
         T = float(np.mean(T_all[:, i]))
         to = by_name[route[sp.to_pulley]]
         v = float(np.mean(np.abs(sel["omega_rad_s"].values[:, pulley_names.index(to.name)]))) * to.radius_m
-        modes = string_modes(T, stretch_from_tension(EA, T), rhoA, EI, float(sp.length), v) if T > 0 else []
-        w = span_displacements(nodes, L, sp.start, sp.end)
+        modes = (string_modes(T, stretch_from_tension(EA, T), b.density_kg_m3 * b.area_m2,
+                              b.youngs_modulus_Pa * b.inertia_m4, float(sp.length), v) if T > 0 else [])
+        w = span_displacements(nodes, system.mesh, sp.start, sp.end)
         stations = []
         for k, frac in enumerate(SPAN_STATIONS):
             ws = w[:, k]
@@ -312,6 +303,27 @@ def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines
             stations.append({"fraction": frac, "std_m": float(ws.std()), "lines": tension_lines(t, ws, n_lines)})
         out.append({"stations": stations, "string_modes_Hz": modes})
     return out
+
+
+def span_transverse_or_none(ds, drive: Drive, window: tuple[float, float], n_spans: int, system=None) -> list:
+    """:func:`span_transverse_lines` for ``n_spans`` spans, None for each where the run has no
+    nodes, too few samples or a layout the measure does not cover (the callers, ``report`` and
+    the summary of a finished run, must not fail on it)."""
+    try:
+        found = span_transverse_lines(ds, drive, window, system=system)
+    except (ValueError, KeyError, IndexError):
+        found = []
+    return found if len(found) == n_spans else [None] * n_spans
+
+
+def strongest_transverse_line(tr: dict | None):
+    """``(station, (frequency [Hz], amplitude [m]))`` of the strongest line of any station of one
+    span's :func:`span_transverse_lines` entry; None without lines."""
+    st = [x for x in tr["stations"] if x["lines"]] if tr else []
+    if not st:
+        return None
+    big = max(st, key=lambda x: x["lines"][0][1])
+    return big, big["lines"][0]
 
 
 def _drive_of(ds):
@@ -395,12 +407,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     vib = span_tension_lines(ds, window)
     if vib and len(vib) == len(spans):
         rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
-        try:
-            trans = span_transverse_lines(ds, drive, window)
-        except (ValueError, KeyError, IndexError):  # a layout the measure does not cover
-            trans = []
-        if len(trans) == len(vib):
-            for sv, tr in zip(rep["span_vibration"], trans):
+        for sv, tr in zip(rep["span_vibration"], span_transverse_or_none(ds, drive, window, len(vib))):
+            if tr is not None:
                 sv["transverse"] = tr
     from .energy import energy_balance
 
@@ -462,16 +470,13 @@ def format_report(rep: dict) -> str:
         top = ", ".join(f"{fr:.4g} Hz {a:.3g} N" for fr, a in sv["lines"]) or "-"
         lines.append(f"  span {sv['from'] + ' -> ' + sv['to']:<24} tension std {sv['std_N']:.3g} N, strongest line "
                      f"{top} (resolved below {sv['nyquist_Hz']:.4g} Hz)")
-        tr = sv.get("transverse")
-        if tr:
-            st = [x for x in tr["stations"] if x["lines"]]
-            if st:
-                big = max(st, key=lambda x: x["lines"][0][1])
-                f, a = big["lines"][0]
-                modes = ", ".join(f"{m:.4g}" for m in tr["string_modes_Hz"])
-                stds = " / ".join(f"{x['std_m'] * 1e6:.0f}" for x in tr["stations"])
-                lines.append(f"    transverse: std {stds} um at 1/4, 1/2, 3/4 of the span, strongest line {f:.4g} Hz "
-                             f"{a * 1e6:.0f} um at {big['fraction']:g} of it; string modes {modes} Hz")
+        top = strongest_transverse_line(sv.get("transverse"))
+        if top is not None:
+            (big, (f, a)), tr = top, sv["transverse"]
+            modes = ", ".join(f"{m:.4g}" for m in tr["string_modes_Hz"])
+            stds = " / ".join(f"{x['std_m'] * 1e6:.0f}" for x in tr["stations"])
+            lines.append(f"    transverse: std {stds} um at 1/4, 1/2, 3/4 of the span, strongest line {f:.4g} Hz "
+                         f"{a * 1e6:.0f} um at {big['fraction']:g} of it; string modes {modes} Hz")
     if "energy_balance" in rep:
         from .energy import format_energy_balance
 

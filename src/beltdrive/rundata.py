@@ -88,15 +88,11 @@ class Run:
 
     def belt_curve(self, i: int, per_element: int = 8) -> np.ndarray:
         """(n_elements, per_element + 1, 2) points of the belt's centre line at sample ``i``: the
-        element interpolation r = S(x) e of :func:`beltdrive.element.shape` [m]."""
-        from .element import shape
+        element interpolation r = S(x) e (:func:`beltdrive.element.centre_line`) [m]."""
+        from .element import centre_line
 
         mesh = self.system.mesh
-        E = mesh.nodes_to_elements(self.ds["nodes"].values[i])  # (n, 8): r1, r1', r2, r2'
-        S = shape(np.linspace(0.0, 1.0, per_element + 1), mesh.element.L)  # (k, 4)
-        x = E[:, 0::2] @ S.T
-        y = E[:, 1::2] @ S.T
-        return np.stack([x, y], axis=-1)
+        return centre_line(mesh.nodes_to_elements(self.ds["nodes"].values[i]), mesh.element.L, per_element)
 
     def contact_points(self, i: int) -> np.ndarray:
         """(n_cp, 2) positions of the possible contact points at sample ``i`` [m]."""

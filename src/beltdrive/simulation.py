@@ -283,7 +283,7 @@ class _Run:
         if sysm.has_contact:
             with self._window_dataset(summary) as ds:
                 add_stick_friction_scatter(summary, ds, self.drive)
-                add_span_vibration(summary, ds, self.drive)
+                add_span_vibration(summary, ds, self.drive, sysm)
         if getattr(sysm, "records_energy", False):
             with self._window_dataset(summary, whole=True) as ds:
                 add_energy_balance(summary, ds)
@@ -350,7 +350,7 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
         summary["pulleys"][name]["stick_friction_scatter_core_ratio"] = _f(sc["core_ratio"])
 
 
-def add_span_vibration(summary: dict, ds, drive: Drive | None = None) -> None:
+def add_span_vibration(summary: dict, ds, drive: Drive | None = None, system=None) -> None:
     """``spans[i].tension_std_N``, ``tension_line_Hz`` and ``tension_line_amplitude_N`` of
     ``summary.json``: each free span's vibration over the summary's window, the standard
     deviation of the axial force at its middle and its strongest line
@@ -358,8 +358,10 @@ def add_span_vibration(summary: dict, ds, drive: Drive | None = None) -> None:
     samples). With the ``drive`` and recorded nodes also its transverse vibration
     (:func:`beltdrive.report.span_transverse_lines`): ``transverse_std_m``, the largest standard
     deviation of the displacement over the span's stations, and ``transverse_line_Hz``,
-    ``transverse_line_amplitude_m``, the strongest line of any station (None without nodes)."""
-    from .report import span_tension_lines, span_transverse_lines
+    ``transverse_line_amplitude_m``, the strongest line of any station (None without nodes);
+    ``system``: the run's compiled engine system, whose spans and mesh it uses (built from the
+    drive when None)."""
+    from .report import span_tension_lines, span_transverse_or_none, strongest_transverse_line
 
     spans = summary.get("spans") or []
     if not spans or ds.sizes.get("time", 0) == 0:
@@ -372,18 +374,13 @@ def add_span_vibration(summary: dict, ds, drive: Drive | None = None) -> None:
         sp["tension_std_N"] = _f(ln["std_N"]) if ln else None
         sp["tension_line_Hz"] = _f(f)
         sp["tension_line_amplitude_N"] = _f(a)
-    try:
-        trans = span_transverse_lines(ds, drive, tuple(summary["window_s"])) if drive is not None else []
-    except (ValueError, KeyError, IndexError):  # a layout the measure does not cover: no values
-        trans = []
-    if len(trans) != len(spans):
-        trans = [None] * len(spans)
+    trans = (span_transverse_or_none(ds, drive, tuple(summary["window_s"]), len(spans), system)
+             if drive is not None else [None] * len(spans))
     for sp, tr in zip(spans, trans):
-        st = [x for x in tr["stations"] if x["lines"]] if tr else []
-        top = max(st, key=lambda x: x["lines"][0][1])["lines"][0] if st else (None, None)
-        sp["transverse_std_m"] = _f(max(x["std_m"] for x in st)) if st else None
-        sp["transverse_line_Hz"] = _f(top[0])
-        sp["transverse_line_amplitude_m"] = _f(top[1])
+        top = strongest_transverse_line(tr)
+        sp["transverse_std_m"] = _f(max(x["std_m"] for x in tr["stations"] if x["lines"])) if top else None
+        sp["transverse_line_Hz"] = _f(top[1][0]) if top else None
+        sp["transverse_line_amplitude_m"] = _f(top[1][1]) if top else None
 
 
 def add_energy_balance(summary: dict, ds) -> None:

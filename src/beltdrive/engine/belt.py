@@ -53,17 +53,25 @@ def gauss_slopes(dsdx, g, E, Ed, j):
 
 
 @njit(inline="always", **_JIT)
-def transverse_damping_at(Sg, g, Ed, j, rx, ry, cw):
-    """The transverse damping force ``cw (n . r_dot) n`` [N] (the internal force: it enters the
-    equations of motion with a minus sign) at Gauss point g of element j, with the slope
-    r' = (rx, ry), the unit normal n = (-ry, rx)/|r'|, the velocity r_dot = S e_dot (``Sg`` the
-    shape functions at the Gauss points) and ``cw`` the damping [N s/m^2] times the Gauss weight
-    times L.  A belt that moves along its own path (r_dot parallel to r') feels none of it."""
+def gauss_velocity(Sg, g, Ed, j):
+    """Velocity r_dot = S e_dot (components x, y) of element j at Gauss point g (``Sg`` the shape
+    functions at the Gauss points)."""
     vx = 0.0
     vy = 0.0
     for a in range(4):
         vx += Sg[g, a] * Ed[j, 2 * a]
         vy += Sg[g, a] * Ed[j, 2 * a + 1]
+    return vx, vy
+
+
+@njit(inline="always", **_JIT)
+def transverse_damping_at(Sg, g, Ed, j, rx, ry, cw):
+    """The transverse damping force ``cw (n . r_dot) n`` [N] (the internal force: it enters the
+    equations of motion with a minus sign) at Gauss point g of element j, with the slope
+    r' = (rx, ry), the unit normal n = (-ry, rx)/|r'|, the velocity r_dot of
+    :func:`gauss_velocity` and ``cw`` the damping [N s/m^2] times the Gauss weight times L.  A
+    belt that moves along its own path (r_dot parallel to r') feels none of it."""
+    vx, vy = gauss_velocity(Sg, g, Ed, j)
     q = cw * (rx * vy - ry * vx) / (rx * rx + ry * ry)
     return -q * ry, q * rx
 

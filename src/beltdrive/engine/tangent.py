@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .belt import gauss_slopes
+from .belt import gauss_slopes, gauss_velocity
 from .constants import JIT
 
 __all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "iteration_matrix_into", "envelope_lu",
@@ -90,11 +90,7 @@ def _transverse_damping_tangents(Kt, Ct, Sg, dsdx, g, Ed, j, rx, ry, cw):
     """Add the derivatives of the transverse damping force f = cw (p.v / |p|^2) p at Gauss point g
     of element j (p = (-r'_y, r'_x), v = S e_dot) to ``Kt`` and ``Ct``: df/dv = cw p p^T/|p|^2 and
     df/dr' = cw ((p.v) I + p v^T - 2 (p.v) p p^T/|p|^2) J / |p|^2 with J = dp/dr'."""
-    vx = 0.0
-    vy = 0.0
-    for a in range(4):
-        vx += Sg[g, a] * Ed[j, 2 * a]
-        vy += Sg[g, a] * Ed[j, 2 * a + 1]
+    vx, vy = gauss_velocity(Sg, g, Ed, j)
     px = -ry
     py = rx
     P2 = px * px + py * py
