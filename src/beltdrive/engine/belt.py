@@ -16,7 +16,7 @@ from numba import njit
 
 from .constants import JIT
 
-__all__ = ["gather_elements", "transverse_damping_at", "belt_forces", "skyline_envelope", "skyline_cholesky", "mass_solve"]
+__all__ = ["gather_elements", "point_vector", "transverse_damping_at", "belt_forces", "skyline_envelope", "skyline_cholesky", "mass_solve"]
 
 _JIT = JIT
 
@@ -53,25 +53,26 @@ def gauss_slopes(dsdx, g, E, Ed, j):
 
 
 @njit(inline="always", **_JIT)
-def gauss_velocity(Sg, g, Ed, j):
-    """Velocity r_dot = S e_dot (components x, y) of element j at Gauss point g (``Sg`` the shape
-    functions at the Gauss points)."""
-    vx = 0.0
-    vy = 0.0
+def point_vector(w, q, E, e):
+    """``sum_a w[q, a] r_a`` over the 4 nodal vectors of element e of ``E`` (components x, y):
+    with ``w`` the shape functions at point q and E the element coordinates (rates), the point's
+    position (velocity); with their x-derivatives, its slope."""
+    x = 0.0
+    y = 0.0
     for a in range(4):
-        vx += Sg[g, a] * Ed[j, 2 * a]
-        vy += Sg[g, a] * Ed[j, 2 * a + 1]
-    return vx, vy
+        x += w[q, a] * E[e, 2 * a]
+        y += w[q, a] * E[e, 2 * a + 1]
+    return x, y
 
 
 @njit(inline="always", **_JIT)
 def transverse_damping_at(Sg, g, Ed, j, rx, ry, cw):
     """The transverse damping force ``cw (n . r_dot) n`` [N] (the internal force: it enters the
     equations of motion with a minus sign) at Gauss point g of element j, with the slope
-    r' = (rx, ry), the unit normal n = (-ry, rx)/|r'|, the velocity r_dot of
-    :func:`gauss_velocity` and ``cw`` the damping [N s/m^2] times the Gauss weight times L.  A
+    r' = (rx, ry), the unit normal n = (-ry, rx)/|r'|, the velocity r_dot = S e_dot
+    (:func:`point_vector`) and ``cw`` the damping [N s/m^2] times the Gauss weight times L.  A
     belt that moves along its own path (r_dot parallel to r') feels none of it."""
-    vx, vy = gauss_velocity(Sg, g, Ed, j)
+    vx, vy = point_vector(Sg, g, Ed, j)
     q = cw * (rx * vy - ry * vx) / (rx * rx + ry * ry)
     return -q * ry, q * rx
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .belt import gather_elements
+from .belt import gather_elements, point_vector
 from .bodies import arm_states, bearing_torques, body_kinematics, joint_torques, wheel_angles, wheel_torques
 from .constants import JIT, KIND_SPEED, STATUS_OK
 from .rhs import evaluate
@@ -231,18 +231,6 @@ def point_lengths(system: System, E, active) -> np.ndarray:
                           pts.dS4, pts.elem, np.ascontiguousarray(E, dtype=float))
 
 
-@njit(inline="always", **JIT)
-def _point_vector(w, q, E, e):
-    """``sum_a w[q, a] r_a`` over the 4 nodal vectors of element e of ``E``: point q's position
-    (``w`` its shape functions) or slope (their x-derivatives)."""
-    x = 0.0
-    y = 0.0
-    for a in range(4):
-        x += w[q, a] * E[e, 2 * a]
-        y += w[q, a] * E[e, 2 * a + 1]
-    return x, y
-
-
 @njit(**JIT)
 def _point_lengths(X, active, L_tot, dS4, elem, E):
     """:func:`point_lengths` of the points at material coordinates ``X`` [m] on a loop of natural
@@ -264,7 +252,7 @@ def _point_lengths(X, active, L_tot, dS4, elem, E):
             prv = Xs[k] - Xs[k - 1] if k > 0 else loop
             length[act[order[k]]] = 0.5 * (nxt + prv)
     for q in range(P):  # deformed length: times the local stretch
-        rx, ry = _point_vector(dS4, q, E, elem[q])
+        rx, ry = point_vector(dS4, q, E, elem[q])
         length[q] *= np.sqrt(rx * rx + ry * ry)
     return length
 
@@ -372,7 +360,7 @@ def _nearest_points(S4, elem, E, mid):
     near = np.zeros(ns, dtype=np.int64)
     best = np.full(ns, np.inf)
     for q in range(S4.shape[0]):
-        rx, ry = _point_vector(S4, q, E, elem[q])
+        rx, ry = point_vector(S4, q, E, elem[q])
         for s_i in range(ns):
             dx = rx - mid[s_i, 0]
             dy = ry - mid[s_i, 1]

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .belt import gauss_slopes, gauss_velocity
+from .belt import gauss_slopes, point_vector
 from .constants import JIT
 
 __all__ = ["element_tangents", "assemble_dense", "iteration_matrix", "iteration_matrix_into", "envelope_lu",
@@ -90,7 +90,7 @@ def _transverse_damping_tangents(Kt, Ct, Sg, dsdx, g, Ed, j, rx, ry, cw):
     """Add the derivatives of the transverse damping force f = cw (p.v / |p|^2) p at Gauss point g
     of element j (p = (-r'_y, r'_x), v = S e_dot) to ``Kt`` and ``Ct``: df/dv = cw p p^T/|p|^2 and
     df/dr' = cw ((p.v) I + p v^T - 2 (p.v) p p^T/|p|^2) J / |p|^2 with J = dp/dr'."""
-    vx, vy = gauss_velocity(Sg, g, Ed, j)
+    vx, vy = point_vector(Sg, g, Ed, j)
     px = -ry
     py = rx
     P2 = px * px + py * py
