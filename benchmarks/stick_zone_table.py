@@ -5,7 +5,8 @@ For each ``beltdrive run`` directory: the stick-zone friction scatter ratio and 
 tension difference, the speed loss against creep kinematics (in percent), the stick/slip
 boundary of each pulley, the largest penetration and the mid-span tension's standard
 deviation of each span, from :func:`beltdrive.report.steady_report`; in the JSON rows also the
-settings the studies change (integrator, elements, step, transverse damping, edge points, radii).
+settings the studies change (integrator, elements, step, transverse damping, contact points, edge
+points, radii); runs that did not finish are skipped with a line that says so.
 
     PYTHONPATH=src python benchmarks/stick_zone_table.py RUN_DIR [RUN_DIR ...] [--json FILE] [--plot PNG]
 """
@@ -37,6 +38,7 @@ def settings(run: Path) -> dict:
     return {"integrator": d["solver"].get("integrator", "rk4"), "elements": d["belt"]["elements"],
             "step_s": d["solver"]["step_s"], "theta": d["solver"].get("theta"),
             "transverse_damping_N_s_m2": d["belt"].get("transverse_damping_N_s_m2", 0.0),
+            "points": d["contact"].get("points"),
             "wrap_edge_points": d["contact"].get("wrap_edge_points"),
             "model_step_s": d["contact"].get("model_step_s"),
             "tangential_velocity_tol_m_s": d["contact"].get("tangential_velocity_tol_m_s"),
@@ -108,16 +110,29 @@ def plot_ratios(rows: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
+def _f3(v) -> str:
+    """A ratio with three decimals, or "-" where there is none (no sticking sample, no core zone)."""
+    return "-" if v is None else f"{v:.3f}"
+
+
+def finished(run: Path) -> bool:
+    """Whether the run's ``summary.json`` says it reached its end; prints why not otherwise."""
+    status = json.loads((run / "summary.json").read_text()).get("status")
+    if status != "ok":
+        print(f"{run}: skipped, the run's status is {status!r} (see its summary.json)")
+    return status == "ok"
+
+
 def main(argv=None) -> int:
     args = run_dir_arguments(__doc__, argv, extra=[("--plot", "plot the ratios against the element count into this file")])
-    rows = [row(r) for r in args.runs]
+    rows = [row(r) for r in args.runs if finished(r)]
     if args.plot:
         plot_ratios(rows, args.plot)
     for x in rows:
         dev = 100.0 * (x["speed_loss_rad_s"] / x["speed_loss_creep_kinematics_rad_s"] - 1.0)
         spans = " / ".join(f"{s:.2f}" for s in x["span_tension_std_N"])
-        print(f"{x['run']}: ratio {x['ratio'][0]:.3f} / {x['ratio'][1]:.3f}, core {x['core_ratio'][0]:.3f} / "
-              f"{x['core_ratio'][1]:.3f}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
+        print(f"{x['run']}: ratio {_f3(x['ratio'][0])} / {_f3(x['ratio'][1])}, core {_f3(x['core_ratio'][0])} / "
+              f"{_f3(x['core_ratio'][1])}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
               f"speed loss {x['speed_loss_rad_s']:.3f} rad/s ({dev:+.1f} % from creep kinematics), slip from "
               f"{x['slip_starts_deg'][0]:.0f} / {x['slip_starts_deg'][1]:.0f} deg, penetration "
               f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N")
