@@ -23,7 +23,7 @@ import xarray as xr
 from beltdrive import geometry
 from beltdrive.engine.build import belt_path_of, natural_length_of
 from beltdrive.model import load_drive
-from beltdrive.report import span_transverse_lines, string_modes
+from beltdrive.report import folded_frequency, folded_string_modes, span_transverse_lines, string_modes, tension_lines
 
 EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[1] / "examples"
 
@@ -174,3 +174,20 @@ def test_free_transverse_vibration_of_a_span():
         assert abs(f / f1 - 1.0) < 0.05
     assert 0.0 < rates[0.0] < 1.0
     assert (rates[2.0] - rates[0.0]) == pytest.approx(2.0 / (2 * 0.1036), rel=0.03)
+
+
+def test_a_mode_above_the_nyquist_frequency_is_named_where_it_folds():
+    """A 566.1 Hz vibration sampled at 1 kHz (the tight span's third string mode at the paper's
+    output interval) shows in the spectrum at 1000 - 566.1 = 433.9 Hz; the report's helper names
+    the mode that folds there and none that does not (the first two modes lie below 500 Hz, the
+    fourth folds to 235.6 Hz)."""
+    assert folded_frequency(566.1, 1000.0) == pytest.approx(433.9)
+    assert folded_frequency(1433.9, 1000.0) == pytest.approx(433.9)
+    assert folded_frequency(120.0, 1000.0) == pytest.approx(120.0)
+    t = np.arange(2001) * 1e-3
+    (line, amp), = tension_lines(t, 4.4 * np.sin(2 * np.pi * 566.1 * t + 0.3), 1)
+    assert abs(line - 433.9) < 0.5 and amp == pytest.approx(4.4, rel=0.05)
+    modes = [185.9, 374.0, 566.1, 764.4]
+    assert folded_string_modes(line, modes, 500.0) == [(3, 566.1, pytest.approx(433.9))]
+    assert folded_string_modes(374.0, modes, 500.0) == []  # resolved: no folding to suspect
+    assert folded_string_modes(line, modes, 2000.0) == []  # sampled fast enough: every mode resolved

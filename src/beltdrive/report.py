@@ -35,7 +35,7 @@ from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "string_modes", "format_report"]
+           "string_modes", "folded_frequency", "folded_string_modes", "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
 SPAN_STATIONS = (0.25, 0.5, 0.75)
@@ -222,6 +222,28 @@ def string_modes(T: float, lam: float, rhoA: float, EI: float, l: float, v: floa
     c = math.sqrt(T * lam / rhoA)
     return [n * (c * c - v * v) / (2.0 * l * c) * math.sqrt(1.0 + EI * (n * math.pi / l) ** 2 / T)
             for n in range(1, n_max + 1)]
+
+
+def folded_frequency(f_Hz: float, sampling_Hz: float) -> float:
+    """The frequency [Hz] at which a line at ``f_Hz`` shows in samples taken at ``sampling_Hz``:
+    ``f_Hz`` folded into [0, sampling_Hz / 2] (aliasing)."""
+    r = math.fmod(abs(f_Hz), sampling_Hz)
+    return min(r, sampling_Hz - r)
+
+
+def folded_string_modes(line_Hz: float, modes_Hz, nyquist_Hz: float, rel_tol: float = 0.03) -> list[tuple[int, float, float]]:
+    """The string modes above the Nyquist frequency ``nyquist_Hz`` of the output whose folded
+    frequency (:func:`folded_frequency`) lies within ``rel_tol`` of a measured ``line_Hz``:
+    ``(n, mode [Hz], folded [Hz])`` for each, n counted from 1.  A line that matches one may be
+    that mode seen through too coarse a sampling (a shorter ``solver.output_interval_s`` tells)."""
+    fs = 2.0 * nyquist_Hz
+    out = []
+    for n, f in enumerate(modes_Hz, start=1):
+        if f > nyquist_Hz:
+            g = folded_frequency(f, fs)
+            if abs(g - line_Hz) <= rel_tol * max(line_Hz, 1e-12):
+                out.append((n, float(f), g))
+    return out
 
 
 def span_displacements(nodes: np.ndarray, mesh, start, end, stations=SPAN_STATIONS,
@@ -477,6 +499,10 @@ def format_report(rep: dict) -> str:
             stds = " / ".join(f"{x['std_m'] * 1e6:.0f}" for x in tr["stations"])
             lines.append(f"    transverse: std {stds} um at 1/4, 1/2, 3/4 of the span, strongest line {f:.4g} Hz "
                          f"{a * 1e6:.0f} um at {big['fraction']:g} of it; string modes {modes} Hz")
+            for n, fm, g in folded_string_modes(f, tr["string_modes_Hz"], sv["nyquist_Hz"]):
+                lines.append(f"    the {f:.4g} Hz line may be string mode {n} ({fm:.4g} Hz) folded to {g:.4g} Hz by "
+                             f"the output's sampling (resolved below {sv['nyquist_Hz']:.4g} Hz; a shorter "
+                             f"solver.output_interval_s tells)")
     if "energy_balance" in rep:
         from .energy import format_energy_balance
 
