@@ -149,6 +149,36 @@ def test_scatter_metric_on_synthetic_samples():
     assert stick_friction_scatter(ds.assign(contact_set=ds["contact_set"] * 0 + 2), 0, (0.1, 0.4))["ratio"] is None
 
 
+def test_scatter_metric_on_an_explicit_bin_grid():
+    """``bin_deg`` / ``bin_offset_deg`` end the zone on a grid of their own: at the lower edge of
+    the first bin there where fewer than 90 % of the samples stick. A stick zone that ends at
+    102 deg with the discrete stick->slip rise (friction 0 -> 0.8 f_N over its last 6 deg): a
+    1 deg grid ends it at 102 deg and keeps the whole rise; 5 deg grids end it at 100, 101, 102,
+    98 or 99 deg (offsets 0-4), and the ratio follows how much of the rise they keep."""
+    ang = np.arange(0.0, 180.0, 0.25) + 0.125  # bin edges never fall on a sample
+    n_t = 3
+    time = np.linspace(0.0, 0.2, n_t)
+    sets = np.where(ang < 102.0, SET_STICKING, 2)[None, :].repeat(n_t, 0)
+    fN = np.full((n_t, ang.size), 1000.0)
+    fT = np.where(ang < 96.0, 0.0, np.clip((ang - 96.0) / 6.0, 0.0, 1.0) * 800.0)[None, :].repeat(n_t, 0)
+    ds = _wrap_samples(time, ang, sets, fN, fT)
+
+    def direct(end):
+        m = (ang >= 30.0) & (ang < end)
+        return np.std(fT[:, m]) / 1000.0
+
+    fine = stick_friction_scatter(ds, 0, (0.0, 0.2), bin_deg=1.0)
+    assert fine["zone_deg"][1] == pytest.approx(102.0)
+    assert fine["ratio"] == pytest.approx(direct(102.0), rel=1e-9)
+    ends = {0.0: 100.0, 1.0: 101.0, 2.0: 102.0, 3.0: 98.0, 4.0: 99.0}
+    for off, end in ends.items():
+        sc = stick_friction_scatter(ds, 0, (0.0, 0.2), bin_deg=5.0, bin_offset_deg=off)
+        assert sc["zone_deg"][1] == pytest.approx(end), off
+        assert sc["ratio"] == pytest.approx(direct(end), rel=1e-9)
+    # the rise's share: the whole rise (102) against its first third (98)
+    assert direct(102.0) > 2.5 * direct(98.0)
+
+
 def test_span_tension_lines_on_a_synthetic_signal():
     """The spans' vibration that ``beltdrive report`` prints: the strongest lines of the mid-span
     axial force over the window (Hann-windowed FFT, amplitude corrected for the window), its

@@ -91,12 +91,15 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
 
 def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
                            start_deg: float = STICK_ZONE_START_DEG,
-                           min_fraction: float = STICK_ZONE_MIN_FRACTION, drive: Drive | None = None) -> dict:
+                           min_fraction: float = STICK_ZONE_MIN_FRACTION, drive: Drive | None = None,
+                           bin_deg: float | None = None, bin_offset_deg: float = 0.0) -> dict:
     """Scatter of the friction force of the sticking points in the stick zone of one pulley.
 
     The stick zone runs from ``start_deg`` of wrap to the lower edge of the first angular bin
     of :func:`zones_along_wrap` (beyond ``start_deg``) where fewer than ``min_fraction`` of the
-    samples stick.  Over the samples of ``window`` whose points stick (``contact_set`` 3) in
+    samples stick; with ``bin_deg`` [deg], of the first bin of that width on the grid through
+    ``bin_offset_deg`` (a diagnostic of how the result depends on the bins: README,
+    *Stick-zone friction (issue 13)*, item 11).  Over the samples of ``window`` whose points stick (``contact_set`` 3) in
     that zone: the standard deviation of the friction force per unit length ``f_T``
     (``std_N_m``), the mean normal force per unit length (``f_N_mean_N_m``) and their ratio
     (``ratio``); also the mean, the 5 % and 95 % quantiles of ``f_T`` and the number of samples.
@@ -113,14 +116,16 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     theory's jump), and ``ratio`` counts it.  None where the zone is shorter than a spacing, or
     without the drive (``drive``, or the results file's ``drive_json``) or the belt points.
     """
-    z = zones_along_wrap(ds, pulley_index, window)
+    if bin_deg is None:
+        z = zones_along_wrap(ds, pulley_index, window)
+        edges, frac = np.asarray(z["edges_deg"]), np.asarray(z["stick_fraction"])
+    else:
+        edges, frac = _stick_fraction_on_grid(ds, pulley_index, window, bin_deg, bin_offset_deg)
     out = {"zone_deg": None, "samples": 0, "std_N_m": None, "ratio": None, "f_T_mean_N_m": None,
            "f_T_p05_N_m": None, "f_T_p95_N_m": None, "f_N_mean_N_m": None, "point_spacing_deg": None,
            "core_zone_deg": None, "core_std_N_m": None, "core_ratio": None}
-    edges = np.asarray(z["edges_deg"])
     if edges.size == 0:
         return out
-    frac = np.asarray(z["stick_fraction"])
     end = None
     for i in range(len(frac)):
         if edges[i + 1] <= start_deg:
@@ -155,6 +160,24 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
             out.update({"core_zone_deg": [start_deg, end - spacing], "core_std_N_m": c_std,
                         "core_ratio": c_std / c_N if c_N > 0 else None})
     return out
+
+
+def _stick_fraction_on_grid(ds, pulley_index: int, window: tuple[float, float], width_deg: float,
+                            offset_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bin edges [deg] of width ``width_deg`` on the grid through ``offset_deg``, covering the
+    pulley's contact samples of ``window``, and the sticking fraction of each bin (0 where empty)."""
+    sel = ds.sel(time=slice(window[0], window[1]))
+    on = sel["contact_pulley"].values == pulley_index
+    ang = np.degrees(sel["contact_wrap_angle_rad"].values[on])
+    if ang.size == 0:
+        return np.zeros(0), np.zeros(0)
+    stick = sel["contact_set"].values[on] == SET_STICKING
+    lo = offset_deg + width_deg * np.floor((ang.min() - offset_deg) / width_deg)
+    n = int(np.ceil((ang.max() - lo) / width_deg + 1e-12)) or 1
+    edges = lo + width_deg * np.arange(n + 1)
+    k = np.clip(np.digitize(ang, edges) - 1, 0, n - 1)
+    count = np.bincount(k, minlength=n)
+    return edges, np.bincount(k, weights=stick, minlength=n) / np.maximum(count, 1)
 
 
 def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive: Drive | None = None) -> float | None:
