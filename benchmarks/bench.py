@@ -75,7 +75,7 @@ from beltdrive.engine import SaveAt, build, integrate  # noqa: E402
 from beltdrive.engine.belt import gather_elements, mass_solve  # noqa: E402
 from beltdrive.engine.contact import contact_apply, contact_kinematics  # noqa: E402
 from beltdrive.engine.integrate import rk4_steps  # noqa: E402
-from beltdrive.engine.lcp.assemble import full_scaled, lcp_assemble  # noqa: E402
+from beltdrive.engine.lcp.assemble import lcp_assemble  # noqa: E402
 from beltdrive.engine.lcp.solve import solve_lcp  # noqa: E402
 from beltdrive.engine.rhs import kinematics, rhs, smooth_forces  # noqa: E402
 from beltdrive.model import load_drive, parse_drive  # noqa: E402

@@ -65,7 +65,6 @@ def study(out_dir: str | Path, window: tuple[float, float] | None = None, entry_
     fT = sel["f_T_N_m"].values
     fN = sel["f_N_N_m"].values
     gN = sel["gN_m"].values
-    gT = sel["gT_dot_m_s"].values
     rep: dict = {"dir": str(out_dir), "window_s": list(window)}
     for k, name in enumerate(names):
         sc = stick_friction_scatter(ds, k, window)

@@ -19,7 +19,6 @@ import numpy as np
 import pytest
 
 import beltdrive.analytic as an
-from beltdrive.cli import main as beltdrive_main
 from beltdrive.layout_steady import (
     GrossSlip,
     NoTensionerEquilibrium,
@@ -128,7 +127,6 @@ def test_length_closure_without_slip_against_a_direct_sum():
     drive = _triangle(-0.5, -0.2, natural_length=1.0)
     ls = layout_steady_state(drive, centrifugal=False, bending=False)
     path = layout_path(drive)
-    lam = {(s.from_pulley, s.to_pulley): s.stretch for s in ls.spans}
     L = sum(s.length_m / s.stretch for s in ls.spans)
     for name, p in ls.pulleys.items():
         # stick arc at the arriving stretch, slip arc by a fine midpoint rule of 1/lam(T(phi))

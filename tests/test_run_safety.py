@@ -232,7 +232,7 @@ def _failed(out: Path, kind: str, err: str) -> dict:
     assert s["status"] == "failed" and s["complete"] is False
     f = s["failure"]
     assert f["kind"] == kind
-    assert f["message"] in err and f"t = " in f["message"] and "; where: " in f["message"]
+    assert f["message"] in err and "t = " in f["message"] and "; where: " in f["message"]
     assert f["message"].endswith("what to try: " + f["advice"])
     assert f["state_file"] == FAILURE_STATE
     st = load(out / FAILURE_STATE)

@@ -14,7 +14,7 @@ import pytest
 
 from beltdrive.model import DriveFileError, load_drive, parse_drive
 from beltdrive.sweep import apply_setting, collect, parse_set, plan_sweep, run_jobs, write_collection
-from beltdrive.toml_writer import drive_dict, drive_toml, dumps
+from beltdrive.toml_writer import drive_toml, dumps
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "cepon2009_steady.toml"
 

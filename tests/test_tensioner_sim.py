@@ -86,7 +86,6 @@ def test_the_belt_moment_on_the_arm_is_the_hub_load_moment_about_the_pivot():
     res = integrate(s.model, s.data, s.y0, drive.solver.t_end_s, drive.solver.step_s,
                     SaveAt.interval(drive.solver.output_interval_s, drive.solver.step_s), rec)
     assert res.success, res.message
-    piv = s.model.arms.pivot[0]
     L = s.model.arms.L[0]
     for i in range(len(rec.times)):
         phi = rec.data["arm_angle_rad"][i][0]

@@ -125,7 +125,7 @@ from .analytic import (
     stretch_from_tension,
     tension_from_stretch,
 )
-from .geometry import BeltPath, GeometryError, _tangent, belt_path
+from .geometry import BeltPath, GeometryError, belt_path
 
 __all__ = [
     "SpanState",

@@ -26,7 +26,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -773,7 +773,6 @@ def _study_convergence(ctx: _Ctx, specs: list[_Spec]) -> None:
     from . import paper_figures as pf
     from .analytic import open_belt_geometry
 
-    cfg = ctx.cfg
     text = ["## Mesh convergence (beyond the paper)", "",
             "Span tensions, driver torque and speed loss against the element count, beside the creep kinematics "
             "evaluated with each run's own span tensions and `beltdrive analytic` (both closures). The reference "

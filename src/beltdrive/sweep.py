@@ -30,7 +30,6 @@ import csv
 import itertools
 import json
 import logging
-import math
 import os
 import re
 import socket

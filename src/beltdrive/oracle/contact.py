@@ -65,7 +65,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..element import expand, shape, shape_dx
 from ..engine.build import _velocity_tolerances, contact_points, model_step_of

@@ -10,9 +10,7 @@ status, a message and every sample taken so far.
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
