@@ -447,6 +447,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         z = zones_along_wrap(ds, k, window)
         zones[name] = z["zones"]
         scatter[name] = stick_friction_scatter(ds, k, window)
+        # the same on 1 deg bins: how much of the stick->slip rise the report's bins keep (item 11)
+        scatter[name]["ratio_1deg_bins"] = stick_friction_scatter(ds, k, window, bin_deg=1.0)["ratio"]
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
     vib = span_tension_lines(ds, window)
@@ -509,6 +511,10 @@ def format_report(rep: dict) -> str:
                 lines.append(f"    without the last point spacing ({sc['point_spacing_deg']:.1f} deg), "
                              f"{sc['core_zone_deg'][0]:.0f}-{sc['core_zone_deg'][1]:.0f} deg: std "
                              f"{sc['core_std_N_m']:.4g} N/m, ratio {sc['core_ratio']:.4g}")
+            if sc.get("ratio_1deg_bins") is not None:
+                lines.append(f"    with the zone's end found on 1 deg bins instead of 36 along the wrap: ratio "
+                             f"{sc['ratio_1deg_bins']:.4g} (the bins decide how much of the stick->slip rise "
+                             f"the zone keeps)")
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
     for sv in rep.get("span_vibration", []):
