@@ -22,7 +22,7 @@ import xarray as xr
 from beltdrive.report import stick_friction_scatter
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from span_transverse import run_dir_arguments  # noqa: E402
+from span_transverse import fmt3, run_dir_arguments, write_rows  # noqa: E402
 
 OFFSETS_DEG = (0.0, 1.0, 2.0, 3.0, 4.0)
 
@@ -55,25 +55,19 @@ def analyse(run: Path) -> dict:
             "pulleys": {n: grids(ds, k, window) for k, n in enumerate(names)}}
 
 
-def _f(v) -> str:
-    return "  -  " if v is None else f"{v:.3f}"
-
-
 def main(argv=None) -> int:
     args = run_dir_arguments(__doc__, argv)
     rows = [analyse(r) for r in args.runs]
     for x in rows:
         print(x["run"])
         for name, g in x["pulleys"].items():
-            five = " ".join(_f(g[f"5deg+{o:g}"]["ratio"]) for o in OFFSETS_DEG)
-            core5 = " ".join(_f(g[f"5deg+{o:g}"]["core_ratio"]) for o in OFFSETS_DEG)
-            print(f"  {name:<10} ratio: report {_f(g['report']['ratio'])}, 5 deg +0..4 {five}, 1 deg "
-                  f"{_f(g['1deg']['ratio'])} (spread {_f(g['ratio_spread'])})")
-            print(f"  {'':<10} core:  report {_f(g['report']['core_ratio'])}, 5 deg +0..4 {core5}, 1 deg "
-                  f"{_f(g['1deg']['core_ratio'])} (spread {_f(g['core_ratio_spread'])})")
-    if args.json:
-        args.json.write_text(json.dumps(rows, indent=1) + "\n")
-    return 0
+            five = " ".join(fmt3(g[f"5deg+{o:g}"]["ratio"]) for o in OFFSETS_DEG)
+            core5 = " ".join(fmt3(g[f"5deg+{o:g}"]["core_ratio"]) for o in OFFSETS_DEG)
+            print(f"  {name:<10} ratio: report {fmt3(g['report']['ratio'])}, 5 deg +0..4 {five}, 1 deg "
+                  f"{fmt3(g['1deg']['ratio'])} (spread {fmt3(g['ratio_spread'])})")
+            print(f"  {'':<10} core:  report {fmt3(g['report']['core_ratio'])}, 5 deg +0..4 {core5}, 1 deg "
+                  f"{fmt3(g['1deg']['core_ratio'])} (spread {fmt3(g['core_ratio_spread'])})")
+    return write_rows(args.json, rows)
 
 
 if __name__ == "__main__":

@@ -72,6 +72,18 @@ def run_dir_arguments(doc: str, argv=None, extra=()) -> argparse.Namespace:
     return ap.parse_args(argv)
 
 
+def write_rows(path: Path | None, rows) -> int:
+    """Write ``rows`` as JSON to ``path`` (the scripts' ``--json``) when one is given; exit status 0."""
+    if path:
+        path.write_text(json.dumps(rows, indent=1) + "\n")
+    return 0
+
+
+def fmt3(v) -> str:
+    """A ratio with three decimals, or "-" where there is none."""
+    return "-" if v is None else f"{v:.3f}"
+
+
 def main(argv=None) -> int:
     args = run_dir_arguments(__doc__, argv)
     res = [analyse(r) for r in args.runs]
@@ -85,9 +97,7 @@ def main(argv=None) -> int:
                 print(f"    w at {st['fraction']:.2f} l: std {st['std_um']:.0f} um; {lines}")
             lines = ", ".join(f"{f:.0f} Hz {a:.2f} N" for f, a in sp["tension_lines_Hz_N"])
             print(f"    mid-span tension: {lines}")
-    if args.json:
-        args.json.write_text(json.dumps(res, indent=1) + "\n")
-    return 0
+    return write_rows(args.json, res)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ from pathlib import Path
 from beltdrive.report import steady_report
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from span_transverse import run_dir_arguments  # noqa: E402
+from span_transverse import fmt3, run_dir_arguments, write_rows  # noqa: E402
 
 
 def slip_start_deg(zones: list) -> float:
@@ -110,11 +110,6 @@ def plot_ratios(rows: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
-def _f3(v) -> str:
-    """A ratio with three decimals, or "-" where there is none (no sticking sample, no core zone)."""
-    return "-" if v is None else f"{v:.3f}"
-
-
 def finished(run: Path) -> bool:
     """Whether the run's ``summary.json`` says it reached its end; prints why not otherwise."""
     status = json.loads((run / "summary.json").read_text()).get("status")
@@ -131,14 +126,12 @@ def main(argv=None) -> int:
     for x in rows:
         dev = 100.0 * (x["speed_loss_rad_s"] / x["speed_loss_creep_kinematics_rad_s"] - 1.0)
         spans = " / ".join(f"{s:.2f}" for s in x["span_tension_std_N"])
-        print(f"{x['run']}: ratio {_f3(x['ratio'][0])} / {_f3(x['ratio'][1])}, core {_f3(x['core_ratio'][0])} / "
-              f"{_f3(x['core_ratio'][1])}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
+        print(f"{x['run']}: ratio {fmt3(x['ratio'][0])} / {fmt3(x['ratio'][1])}, core {fmt3(x['core_ratio'][0])} / "
+              f"{fmt3(x['core_ratio'][1])}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
               f"speed loss {x['speed_loss_rad_s']:.3f} rad/s ({dev:+.1f} % from creep kinematics), slip from "
               f"{x['slip_starts_deg'][0]:.0f} / {x['slip_starts_deg'][1]:.0f} deg, penetration "
               f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N")
-    if args.json:
-        args.json.write_text(json.dumps(rows, indent=1) + "\n")
-    return 0
+    return write_rows(args.json, rows)
 
 
 if __name__ == "__main__":
