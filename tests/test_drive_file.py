@@ -58,6 +58,18 @@ def _inside(d):
     d["pulleys"].append(_idler("idler", (0.12, 0.2)))
 
 
+def _infinite_modulus(d):
+    d["belt"]["youngs_modulus_Pa"] = float("inf")
+
+
+def _nan_centre(d):
+    d["pulleys"][1]["center_m"] = [float("nan"), 0.0]
+
+
+def _no_contact_points(d):
+    d["contact"]["points"] = []  # the belt would fall through the pulleys
+
+
 # (case, where it is detected, words the message must contain: the field and the reason)
 CASES = [
     (_missing, "load", ["belt.density_kg_m3", "missing"]),
@@ -67,9 +79,12 @@ CASES = [
     (_step, "load", ["solver", "step_s", "t_end_s", "larger"]),
     (_clockwise, "compile", ["route", "clockwise", "counterclockwise"]),
     (_inside, "compile", ["'idler'", "inner side", "inside"]),
+    (_infinite_modulus, "load", ["belt.youngs_modulus_Pa", "finite number"]),
+    (_nan_centre, "load", ["pulleys.1.center_m.0", "finite number"]),
+    (_no_contact_points, "load", ["contact.points", "at least 1 item"]),
 ]
 IDS = ["missing-field", "negative-radius", "unknown-key", "overlapping-pulleys", "step-larger-than-end",
-       "clockwise-route", "pulley-inside-hull"]
+       "clockwise-route", "pulley-inside-hull", "infinite-modulus", "nan-centre", "no-contact-points"]
 
 
 def _modified(case) -> dict:

@@ -129,7 +129,8 @@ def test_initial_tension_must_be_positive(tmp_path, capsys, T0):
     drive = _drive_file(tmp_path, T0=T0)
     assert main(["run", str(drive), "--out", str(tmp_path / "o"), "--no-progress"]) == 2
     err = capsys.readouterr().err
-    assert "belt.initial_tension_N" in err and "must be positive" in err and "Traceback" not in err
+    reason = "should be a finite number" if T0 == "nan" else "must be positive"
+    assert "belt.initial_tension_N" in err and reason in err and "Traceback" not in err
     assert not (tmp_path / "o").exists()
 
 

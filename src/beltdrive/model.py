@@ -67,7 +67,8 @@ class DriveFileError(ValueError):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # unknown keys refused; inf and nan refused in every float ("Input should be a finite number")
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 Vec2 = tuple[float, float]
@@ -394,7 +395,7 @@ class Contact(_Strict):
     enabled: bool = True
     penalty_stiffness_N_m: PosFloat = 5e6  # K_p
     penalty_damping_N_s_m: NonNegFloat = 3e2  # C_p
-    points: list[Annotated[float, Field(ge=0, le=1)]] = [0.25, 0.75]
+    points: Annotated[list[Annotated[float, Field(ge=0, le=1)]], Field(min_length=1)] = [0.25, 0.75]
     wrap_edge_points: list[Annotated[float, Field(ge=0, le=1)]] = [0.0, 0.5, 1.0]
     normal_velocity_tol_m_s: PosFloat | None = None
     tangential_velocity_tol_m_s: PosFloat | None = None
