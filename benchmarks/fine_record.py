@@ -13,7 +13,8 @@ of each span's mid-span axial force.
     PYTHONPATH=src python benchmarks/fine_record.py DRIVE.toml --settle 1.0 --span 0.01 --every 4 \\
         --pulley 1 --from-deg 105 --to-deg 140 [--set KEY=VALUE ...] [--nc FILE] [--json FILE]
 
-``--set belt.elements=60`` changes one key of the drive file (dotted path, JSON value).
+``--set belt.elements=60`` changes one key of the drive file (dotted path, TOML value, as
+``beltdrive sweep --set`` with one value).
 """
 
 from __future__ import annotations
@@ -35,18 +36,18 @@ from beltdrive.model import parse_drive
 from beltdrive.report import tension_lines
 from beltdrive.results import Recorder
 from beltdrive.simulation import stepper_of
+from beltdrive.sweep import apply_setting, parse_set
 
 
 def drive_with(drive_file: Path, settings: list[str]):
-    """The drive of ``drive_file`` with each ``KEY=VALUE`` of ``settings`` set (dotted key, JSON value)."""
+    """The drive of ``drive_file`` with each ``KEY=VALUE`` of ``settings`` set, as ``beltdrive
+    sweep --set`` reads them (:func:`beltdrive.sweep.parse_set`, one value each)."""
     data = tomllib.loads(drive_file.read_text())
     for item in settings:
-        key, value = item.split("=", 1)
-        *path, last = key.split(".")
-        node = data
-        for k in path:
-            node = node.setdefault(k, {})
-        node[last] = json.loads(value)
+        key, values = parse_set(item)
+        if len(values) != 1:
+            raise SystemExit(f"--set {item}: give one value")
+        apply_setting(data, key, values[0])
     return parse_drive(data, drive_file.stem)
 
 

@@ -59,8 +59,7 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
     if ang.size == 0:
         return {"edges_deg": [], "stick_fraction": [], "zones": []}
     edges = np.linspace(float(np.min(ang)), float(np.max(ang)) + 1e-9, n_bins + 1)
-    k = np.clip(np.digitize(ang, edges) - 1, 0, n_bins - 1)
-    count = np.bincount(k, minlength=n_bins)
+    k, count = _bin_index(ang, edges)
     frac = np.bincount(k, weights=stick, minlength=n_bins) / np.maximum(count, 1)
     mean = lambda v: (np.bincount(k, weights=v, minlength=n_bins) / np.maximum(count, 1))  # noqa: E731
     # Friction utilisation |f_T| / (mu f_N) of the bin means: ~0 in a stick zone, ~1 in a slip
@@ -87,6 +86,14 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
         "friction_utilisation": util.tolist(),
         "zones": zones,
     }
+
+
+def _bin_index(values: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bin of each of ``values`` between ``edges`` (the outer bins take what lies beyond) and
+    the count of each bin."""
+    n = edges.size - 1
+    k = np.clip(np.digitize(values, edges) - 1, 0, n - 1)
+    return k, np.bincount(k, minlength=n)
 
 
 def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
@@ -175,8 +182,7 @@ def _stick_fraction_on_grid(ds, pulley_index: int, window: tuple[float, float], 
     lo = offset_deg + width_deg * np.floor((ang.min() - offset_deg) / width_deg)
     n = int(np.ceil((ang.max() - lo) / width_deg + 1e-12)) or 1
     edges = lo + width_deg * np.arange(n + 1)
-    k = np.clip(np.digitize(ang, edges) - 1, 0, n - 1)
-    count = np.bincount(k, minlength=n)
+    k, count = _bin_index(ang, edges)
     return edges, np.bincount(k, weights=stick, minlength=n) / np.maximum(count, 1)
 
 
