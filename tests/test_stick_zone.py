@@ -20,7 +20,7 @@ import pytest
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.simulation import simulate
 from beltdrive.model import parse_drive
-from beltdrive.report import span_tension_lines, span_transverse_lines, stick_friction_scatter
+from beltdrive.report import slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
 
 OMEGA = 60.0  # rad/s
 R = 0.08  # m
@@ -238,6 +238,48 @@ def test_core_scatter_leaves_out_the_last_point_spacing():
     # without the drive (or its belt points) the diagnostic is absent
     bare = stick_friction_scatter(ds.drop_vars("bp_x_m"), 0, (0.0, 0.3))
     assert bare["core_ratio"] is None and bare["ratio"] == pytest.approx(sc["ratio"])
+
+
+def test_slip_onsets_trace_the_rise_before_each_onset():
+    """:func:`slip_onsets` follows each contact point back from where it stops sticking: points
+    that stick up to 100 deg with r = |f_T| / (mu f_N) rising linearly from 0 to 1 over the last
+    half spacing before it (r >= 0.1 over the last 0.45 spacing, >= 0.5 over the last 0.25, mean
+    r^2 over the last spacing 1/6), then slide; a short re-stick in the slip zone (half a
+    spacing) and a point on the other pulley are not onsets.  The spacing is the one of
+    :func:`stick_friction_scatter` at f_N = 1 kN/m (test above)."""
+    drive = _drive()
+    mu, R, EA, L = 0.8, 0.08, 1e4, 0.05
+    n_t, n_p = 2000, 8
+    lam = max(r.real for r in np.roots([EA / 2, 0.0, -EA / 2, -1000.0 * R]) if abs(r.imag) < 1e-12)
+    sp = np.degrees(0.5 * L * lam / R)
+    step = 0.01 * sp  # deg of travel per sample
+    ang = -25.0 * np.arange(n_p)[None, :] + step * np.arange(n_t)[:, None]
+    pulley = np.where((ang >= 0.0) & (ang < 180.0), 0, -1)
+    pulley[:, 5] = np.where(pulley[:, 5] == 0, 1, -1)  # on the other pulley
+    sets = np.where(ang < 100.0, SET_STICKING, 2)
+    restick = (ang >= 120.0) & (ang < 120.0 + 0.5 * sp)
+    sets[:, 3] = np.where(restick[:, 3], SET_STICKING, sets[:, 3])
+    r = np.clip(1.0 - 2.0 * (100.0 - ang) / sp, 0.0, 1.0)
+    fN = np.full(ang.shape, 1000.0)
+    fT = mu * fN * r * np.where(np.arange(n_p) % 2, -1.0, 1.0)[None, :]  # the sign does not matter
+    ds = _wrap_samples(np.arange(n_t) * 1e-5, np.zeros(n_p), sets, fN, fT)
+    ds = ds.assign(contact_pulley=(("time", "cp"), pulley), contact_wrap_angle_rad=(("time", "cp"), np.radians(ang)),
+                   bp_x_m=(("bp",), np.arange(20) * L))
+    ds.attrs["drive_json"] = drive.model_dump_json()
+    ev = slip_onsets(ds, 0, mu)
+    assert ev["point_spacing_deg"] == pytest.approx(sp, rel=1e-9)
+    assert len(ev["onset_deg"]) == n_p - 1  # point 5 is on pulley 1; point 3 re-sticks too briefly to count twice
+    assert np.allclose(ev["onset_deg"], 100.0, atol=step)
+    assert np.allclose(ev["r_last"], 1.0, atol=0.03)
+    assert np.allclose(ev["rise_from_0_1"], 0.45, atol=0.011)
+    assert np.allclose(ev["rise_from_0_5"], 0.25, atol=0.011)
+    # the last sticking sample lies up to one sample before 100 deg, where r = r_last < 1: the
+    # mean of r^2 over the spacing before it is r_last^3 / 6
+    assert np.allclose(ev["r2_last_spacing"], np.asarray(ev["r_last"]) ** 3 / 6.0, rtol=0.01)
+    other = slip_onsets(ds, 1, mu)
+    assert len(other["onset_deg"]) == 1 and other["onset_deg"][0] == pytest.approx(100.0, abs=step)
+    # no onset inside [lo_deg, hi_deg): empty
+    assert slip_onsets(ds, 0, mu, lo_deg=110.0, hi_deg=115.0)["onset_deg"] == []
 
 
 def _moreau_drive():

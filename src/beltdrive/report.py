@@ -35,7 +35,7 @@ from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "string_modes", "folded_frequency", "folded_string_modes", "format_report"]
+           "slip_onsets", "contact_force_samples", "string_modes", "folded_frequency", "folded_string_modes", "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
 SPAN_STATIONS = (0.25, 0.5, 0.75)
@@ -166,6 +166,68 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
             c_N = float(np.mean(sel["f_N_N_m"].values[core]))
             out.update({"core_zone_deg": [start_deg, end - spacing], "core_std_N_m": c_std,
                         "core_ratio": c_std / c_N if c_N > 0 else None})
+    return out
+
+
+def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZONE_START_DEG,
+                hi_deg: float = 360.0, min_stick_spacings: float = 2.0, drive: Drive | None = None) -> dict:
+    """How the sticking points' friction rises before they start to slide on one pulley.
+
+    An onset is a sample where a contact point that stuck (``contact_set`` 3) at the sample
+    before, on the same pulley, no longer sticks, with its wrap angle in ``[lo_deg, hi_deg)``
+    and after a stuck stretch of at least ``min_stick_spacings`` point spacings (shorter
+    stretches are the re-sticking of the slip zone).  Along the stretch, r = |f_T| / (mu f_N)
+    (``friction`` mu) is the share of the friction cone the point uses.  Per onset: the wrap
+    angle of its last sticking sample (``onset_deg``), r there (``r_last``), the wrap angle
+    over which r stayed at or above 0.1 and 0.5 before the onset, in point spacings
+    (``rise_from_0_1``, ``rise_from_0_5``), and the mean of r squared over the last point
+    spacing (``r2_last_spacing``, 1/3 for a linear rise from 0 to mu f_N).  ``point_spacing_deg``
+    as :func:`stick_friction_scatter` gives it, at the mean f_N of the last sticking samples.
+
+    Where the contact is exact Coulomb friction, a point only starts to slide once its friction
+    reaches mu f_N; the rise takes about one point spacing of travel (README, *Stick-zone
+    friction (issue 13)*, item 13).  The output must be sampled finely against the spacing (the
+    1 ms of the paper's runs is 3.4 deg of wrap at 60 rad/s): see ``benchmarks/stick_rise.py``.
+    Empty lists (and ``point_spacing_deg`` None) where no onset is found.
+    """
+    ang = np.degrees(ds["contact_wrap_angle_rad"].values)
+    on = ds["contact_pulley"].values == pulley_index
+    stick = (ds["contact_set"].values == SET_STICKING) & on
+    fT, fN = ds["f_T_N_m"].values, ds["f_N_N_m"].values
+    r = np.abs(fT) / (friction * np.where(fN > 0, fN, np.inf))
+    stretches = []
+    for i, j in zip(*np.nonzero(stick[:-1] & on[1:] & ~stick[1:])):
+        if not lo_deg <= ang[i + 1, j] < hi_deg:
+            continue
+        k = i
+        while k > 0 and stick[k - 1, j]:
+            k -= 1
+        stretches.append((j, k, i))
+    out = {"point_spacing_deg": None, "onset_deg": [], "r_last": [], "rise_from_0_1": [],
+           "rise_from_0_5": [], "r2_last_spacing": []}
+    if not stretches:
+        return out
+    f_end = float(np.mean([fN[i, j] for j, _, i in stretches]))
+    spacing = _point_spacing_deg(ds, pulley_index, f_end, drive)
+    if spacing is None:
+        return out
+    out["point_spacing_deg"] = spacing
+    for j, k, i in stretches:
+        a, rr = ang[k:i + 1, j], r[k:i + 1, j]
+        if a[-1] - a[0] < min_stick_spacings * spacing:
+            continue
+        s = (a[-1] - a) / spacing  # spacings before the onset
+        out["onset_deg"].append(float(a[-1]))
+        out["r_last"].append(float(rr[-1]))
+        for level, key in ((0.1, "rise_from_0_1"), (0.5, "rise_from_0_5")):
+            below = np.nonzero(rr < level)[0]
+            first = below[-1] + 1 if below.size else 0
+            out[key].append(float(s[first]) if first < s.size else 0.0)
+        last = s <= 1.0
+        x, y = s[last][::-1], rr[last][::-1] ** 2
+        # the samples cover [s_min, s_max] of the last spacing; r^2 is held at the ends
+        out["r2_last_spacing"].append(float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)) + y[0] * x[0]
+                                              + y[-1] * (1.0 - x[-1])))
     return out
 
 
@@ -377,6 +439,20 @@ def strongest_transverse_line(tr: dict | None):
     return big, big["lines"][0]
 
 
+def contact_force_samples(ds, drive: Drive) -> dict:
+    """What a sample's contact forces are: ``{"kind": "interval_mean", "interval_s", "steps"}``
+    for Moreau-Jean, whose samples hold the mean of its impulses over the output interval (the
+    median time between samples, ``steps`` of the integrator), or ``{"kind": "at_sample"}`` for
+    RK4, whose samples hold the forces of the sampled state.  The stick zone's last point spacing,
+    where a sticking point's friction rises to mu f_N within a fraction of a millisecond, is
+    smoothed by the interval mean (README, *Stick-zone friction (issue 13)*, item 13)."""
+    if drive.solver.integrator != "moreau_jean":
+        return {"kind": "at_sample"}
+    t = np.asarray(ds["time"].values, dtype=float)
+    dt = float(np.median(np.diff(t))) if t.size > 1 else drive.solver.output_interval_s
+    return {"kind": "interval_mean", "interval_s": dt, "steps": max(1, int(round(dt / drive.solver.step_s)))}
+
+
 def _drive_of(ds):
     return parse_drive(json.loads(ds.attrs["drive_json"]))
 
@@ -457,6 +533,7 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name]["ratio_1deg_bins"] = stick_friction_scatter(ds, k, window, bin_deg=1.0)["ratio"]
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
+    rep["contact_force_samples"] = contact_force_samples(ds, drive)
     vib = span_tension_lines(ds, window)
     if vib and len(vib) == len(spans):
         rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
@@ -507,6 +584,10 @@ def format_report(rep: dict) -> str:
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
+    cfs = rep.get("contact_force_samples")
+    if cfs and cfs["kind"] == "interval_mean" and cfs["steps"] > 1:
+        lines.append(f"  contact forces of the samples: means over each {1e3 * cfs['interval_s']:.4g} ms output interval "
+                     f"({cfs['steps']} Moreau-Jean steps), which smooth the stick zone's end (README, issue 13, item 13)")
     for name, sc in rep.get("stick_friction_scatter", {}).items():
         if sc["samples"]:
             lines.append(f"  stick-zone friction on {name:<22} {sc['zone_deg'][0]:.0f}-{sc['zone_deg'][1]:.0f} deg: "

@@ -1,0 +1,96 @@
+"""How far before the slip zone the sticking points' friction rises to mu f_N (issue 13, README item 13).
+
+A drive is integrated to ``--settle`` [s] without recording, then recorded every ``--sample-s``
+[s] for ``--span`` [s] (:func:`fine_record.fine_window`). On each pulley every slip onset of a
+point that stuck for at least two point spacings is traced back along its stuck stretch
+(:func:`beltdrive.report.slip_onsets`): where its friction passed 0.1 and 0.5 of mu f_N, in point
+spacings before the onset, and the mean of (|f_T| / mu f_N)^2 over the last spacing, I. From these,
+``ramp_ratio`` = mu sqrt(I sp / (onset - 30 deg)) is the issue's scatter ratio that the last spacing
+alone gives when the stick zone runs from 30 deg to the onset. Beside it, the issue's ratio of the
+recorded window with the zone's end found on 1 deg bins (``ratio_1deg``).
+
+    PYTHONPATH=src python benchmarks/stick_rise.py DRIVE.toml [--set KEY=VALUE ...] [--label NAME] \\
+        [--settle 1.0] [--span 0.06] [--sample-s 5e-5] [--json FILE]
+
+``--json FILE`` adds one row per pulley to the rows already in FILE.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fine_record import drive_with, fine_window  # noqa: E402
+
+from beltdrive.report import STICK_ZONE_START_DEG, slip_onsets, stick_friction_scatter  # noqa: E402
+
+
+def pulley_rows(ds, drive, label: str, settings: list[str]) -> list[dict]:
+    """One row per pulley of ``drive``: the medians (and 10-90 % ranges) of :func:`slip_onsets`."""
+    window = (float(ds["time"].values[0]), float(ds["time"].values[-1]))
+    rows = []
+    for p, pulley in enumerate(drive.pulleys):
+        ev = slip_onsets(ds, p, pulley.friction, drive=drive)
+        row = {"label": label, "set": settings, "integrator": drive.solver.integrator,
+               "elements": drive.belt.elements, "pulley": pulley.name, "onsets": len(ev["onset_deg"]),
+               "point_spacing_deg": ev["point_spacing_deg"]}
+        if ev["onset_deg"]:
+            for key in ("onset_deg", "rise_from_0_1", "rise_from_0_5", "r_last", "r2_last_spacing"):
+                v = np.asarray(ev[key])
+                row[key] = float(np.median(v))
+                row[key + "_p10_p90"] = [float(np.percentile(v, 10)), float(np.percentile(v, 90))]
+            zone = row["onset_deg"] - STICK_ZONE_START_DEG
+            row["ramp_ratio"] = pulley.friction * math.sqrt(row["r2_last_spacing"] * ev["point_spacing_deg"] / zone)
+        sc = stick_friction_scatter(ds, p, window, drive=drive, bin_deg=1.0)
+        row["ratio_1deg"] = sc["ratio"]
+        row["zone_1deg"] = sc["zone_deg"]
+        rows.append(row)
+    return rows
+
+
+def line(row: dict) -> str:
+    """The printed line of one row of :func:`pulley_rows`."""
+    head = f"{row['label']:24s} {row['pulley']:8s}"
+    if not row["onsets"]:
+        return head + " no slip onset found"
+    q = lambda k: f"{row[k]:.2f} ({row[k + '_p10_p90'][0]:.2f}-{row[k + '_p10_p90'][1]:.2f})"  # noqa: E731
+    r1 = row["ratio_1deg"]
+    return (head + f" spacing {row['point_spacing_deg']:5.2f} deg, {row['onsets']:3d} onsets at "
+            f"{row['onset_deg']:.1f} deg; rise from 0.1 mu f_N {q('rise_from_0_1')} sp, from 0.5 "
+            f"{q('rise_from_0_5')} sp; r at onset {row['r_last']:.2f}; I {row['r2_last_spacing']:.3f}; "
+            f"ramp ratio {row['ramp_ratio']:.3f}; 1 deg ratio {'-' if r1 is None else f'{r1:.3f}'}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("drive", type=Path)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="change a key of the drive file")
+    ap.add_argument("--label", help="name of the case in the table (default: the file's stem)")
+    ap.add_argument("--settle", type=float, default=1.0, help="time integrated before recording [s]")
+    ap.add_argument("--span", type=float, default=0.06, help="recorded time [s]")
+    ap.add_argument("--sample-s", type=float, default=5e-5, help="time between two samples [s] (a whole number of steps)")
+    ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
+    a = ap.parse_args(argv)
+    drive = drive_with(a.drive, a.set)
+    every = max(1, int(round(a.sample_s / drive.solver.step_s)))
+    ds, wall1, wall2 = fine_window(drive, a.settle, a.span, every)
+    rows = pulley_rows(ds, drive, a.label or a.drive.stem, a.set)
+    for row in rows:
+        row.update({"drive": str(a.drive), "settle_s": a.settle, "span_s": a.span,
+                    "sample_s": every * drive.solver.step_s, "wall_s": [round(wall1, 1), round(wall2, 1)]})
+        print(line(row), flush=True)
+    if a.json:
+        data = json.loads(a.json.read_text()) if a.json.exists() else {}
+        data["rows"] = data.get("rows", []) + rows
+        a.json.write_text(json.dumps(data, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
