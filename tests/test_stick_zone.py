@@ -20,7 +20,7 @@ import pytest
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.simulation import simulate
 from beltdrive.model import parse_drive
-from beltdrive.report import slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
+from beltdrive.report import contact_force_samples, slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
 
 OMEGA = 60.0  # rad/s
 R = 0.08  # m
@@ -280,6 +280,18 @@ def test_slip_onsets_trace_the_rise_before_each_onset():
     assert len(other["onset_deg"]) == 1 and other["onset_deg"][0] == pytest.approx(100.0, abs=step)
     # no onset inside [lo_deg, hi_deg): empty
     assert slip_onsets(ds, 0, mu, lo_deg=110.0, hi_deg=115.0)["onset_deg"] == []
+
+
+def test_contact_force_samples_say_what_a_sample_holds():
+    """Moreau-Jean's samples hold the mean of its impulses over the output interval (the median
+    time between samples, in steps of the integrator); RK4's the forces at the sampled state."""
+    import xarray as xr
+
+    ds = xr.Dataset(coords={"time": np.arange(0.0, 0.05, 1e-3)})
+    assert contact_force_samples(ds, _moreau_drive()) == {"kind": "interval_mean", "interval_s": pytest.approx(1e-3),
+                                                          "steps": 10}
+    assert contact_force_samples(ds.isel(time=slice(0, 50, 5)), _moreau_drive())["steps"] == 50
+    assert contact_force_samples(ds, _drive()) == {"kind": "at_sample"}
 
 
 def _moreau_drive():
