@@ -12,7 +12,8 @@ recorded window with the zone's end found on 1 deg bins (``ratio_1deg``).
     PYTHONPATH=src python benchmarks/stick_rise.py DRIVE.toml [--set KEY=VALUE ...] [--label NAME] \\
         [--settle 1.0] [--span 0.06] [--sample-s 5e-5] [--json FILE]
 
-``--json FILE`` adds one row per pulley to the rows already in FILE.
+``--json FILE`` adds one row per pulley to the rows already in FILE; ``--plot JSON PNG`` draws
+each row's median rise (|f_T| / mu f_N against the spacings before the onset).
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ def pulley_rows(ds, drive, label: str, settings: list[str]) -> list[dict]:
                 v = np.asarray(ev[key])
                 row[key] = float(np.median(v))
                 row[key + "_p10_p90"] = [float(np.percentile(v, 10)), float(np.percentile(v, 90))]
+            row["r_profile"] = np.median(np.asarray(ev["r_profile"]), axis=0).round(4).tolist()
             zone = row["onset_deg"] - STICK_ZONE_START_DEG
             row["ramp_ratio"] = pulley.friction * math.sqrt(row["r2_last_spacing"] * ev["point_spacing_deg"] / zone)
         sc = stick_friction_scatter(ds, p, window, drive=drive, bin_deg=1.0)
@@ -67,9 +69,39 @@ def line(row: dict) -> str:
             f"ramp ratio {row['ramp_ratio']:.3f}; 1 deg ratio {'-' if r1 is None else f'{r1:.3f}'}")
 
 
+def plot(rows: list[dict], png: Path) -> None:
+    """Median r = |f_T| / (mu f_N) of the sticking points against the spacings before their slip
+    onset, one line per row of ``rows`` (Moreau-Jean solid, RK4 dashed), driver and driven apart."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from beltdrive.report import RISE_GRID
+
+    names = list(dict.fromkeys(r["pulley"] for r in rows))
+    fig, axes = plt.subplots(1, len(names), figsize=(6.0 * len(names), 4.6), sharey=True, squeeze=False)
+    cmap = plt.get_cmap("viridis")
+    for ax, name in zip(axes[0], names):
+        sel = [r for r in rows if r["pulley"] == name and r.get("r_profile")]
+        for i, r in enumerate(sel):
+            ax.plot(RISE_GRID, r["r_profile"], "-" if r["integrator"] == "moreau_jean" else "--",
+                    color=cmap(i / max(1, len(sel) - 1)), lw=1.2,
+                    label=f"{r['label']} ({r['point_spacing_deg']:.1f} deg)")
+        ax.set_xlim(2.0, 0.0)
+        ax.set_xlabel("point spacings before the slip onset")
+        ax.set_title(f"{name}: sticking points before they slide (median over the onsets)")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("|f_T| / (mu f_N)")
+    axes[0][-1].legend(fontsize=6.5, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("drive", type=Path)
+    ap.add_argument("drive", type=Path, nargs="?", help="drive file (not with --plot)")
+    ap.add_argument("--plot", nargs=2, type=Path, metavar=("JSON", "PNG"), help="draw the rows of JSON into PNG")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="change a key of the drive file")
     ap.add_argument("--label", help="name of the case in the table (default: the file's stem)")
     ap.add_argument("--settle", type=float, default=1.0, help="time integrated before recording [s]")
@@ -77,6 +109,11 @@ def main(argv=None) -> int:
     ap.add_argument("--sample-s", type=float, default=5e-5, help="time between two samples [s] (a whole number of steps)")
     ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
     a = ap.parse_args(argv)
+    if a.plot:
+        plot(json.loads(a.plot[0].read_text())["rows"], a.plot[1])
+        return 0
+    if a.drive is None:
+        ap.error("give a drive file, or --plot JSON PNG")
     drive = drive_with(a.drive, a.set)
     every = max(1, int(round(a.sample_s / drive.solver.step_s)))
     ds, wall1, wall2 = fine_window(drive, a.settle, a.span, every)

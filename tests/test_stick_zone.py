@@ -276,6 +276,9 @@ def test_slip_onsets_trace_the_rise_before_each_onset():
     # the last sticking sample lies up to one sample before 100 deg, where r = r_last < 1: the
     # mean of r^2 over the spacing before it is r_last^3 / 6
     assert np.allclose(ev["r2_last_spacing"], np.asarray(ev["r_last"]) ** 3 / 6.0, rtol=0.01)
+    prof = np.asarray(ev["r_profile"])  # r at 0, 0.05, ... 2 spacings before the onset
+    assert prof.shape == (n_p - 1, 41)
+    assert np.allclose(prof[:, 10:], 0.0) and np.allclose(prof[:, 5], 0.5, atol=0.03)
     other = slip_onsets(ds, 1, mu)
     assert len(other["onset_deg"]) == 1 and other["onset_deg"][0] == pytest.approx(100.0, abs=step)
     # no onset inside [lo_deg, hi_deg): empty

@@ -169,6 +169,10 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     return out
 
 
+#: spacings before a slip onset at which :func:`slip_onsets` gives r (``r_profile``)
+RISE_GRID = np.round(np.arange(0.0, 2.0 + 1e-9, 0.05), 2)
+
+
 def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZONE_START_DEG,
                 hi_deg: float = 360.0, min_stick_spacings: float = 2.0, drive: Drive | None = None) -> dict:
     """How the sticking points' friction rises before they start to slide on one pulley.
@@ -180,8 +184,9 @@ def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZO
     (``friction`` mu) is the share of the friction cone the point uses.  Per onset: the wrap
     angle of its last sticking sample (``onset_deg``), r there (``r_last``), the wrap angle
     over which r stayed at or above 0.1 and 0.5 before the onset, in point spacings
-    (``rise_from_0_1``, ``rise_from_0_5``), and the mean of r squared over the last point
-    spacing (``r2_last_spacing``, 1/3 for a linear rise from 0 to mu f_N).  ``point_spacing_deg``
+    (``rise_from_0_1``, ``rise_from_0_5``), the mean of r squared over the last point
+    spacing (``r2_last_spacing``, 1/3 for a linear rise from 0 to mu f_N), and r at
+    ``RISE_GRID`` spacings before the onset (``r_profile``, linear between samples).  ``point_spacing_deg``
     as :func:`stick_friction_scatter` gives it, at the mean f_N of the last sticking samples.
 
     Where the contact is exact Coulomb friction, a point only starts to slide once its friction
@@ -204,7 +209,7 @@ def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZO
             k -= 1
         stretches.append((j, k, i))
     out = {"point_spacing_deg": None, "onset_deg": [], "r_last": [], "rise_from_0_1": [],
-           "rise_from_0_5": [], "r2_last_spacing": []}
+           "rise_from_0_5": [], "r2_last_spacing": [], "r_profile": []}
     if not stretches:
         return out
     f_end = float(np.mean([fN[i, j] for j, _, i in stretches]))
@@ -223,6 +228,7 @@ def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZO
             below = np.nonzero(rr < level)[0]
             first = below[-1] + 1 if below.size else 0
             out[key].append(float(s[first]) if first < s.size else 0.0)
+        out["r_profile"].append(np.interp(RISE_GRID, s[::-1], rr[::-1]).tolist())
         last = s <= 1.0
         x, y = s[last][::-1], rr[last][::-1] ** 2
         # the samples cover [s_min, s_max] of the last spacing; r^2 is held at the ends
