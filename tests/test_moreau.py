@@ -105,6 +105,51 @@ def test_sample_takes_torques_and_arm_moment_from_the_impulses():
     np.testing.assert_allclose(rec["gN_m"][-1], kin.g_all, rtol=0, atol=1e-15)
 
 
+def test_contact_forces_of_the_samples_are_interval_means_or_the_last_step():
+    """``output.contact_forces``: a Moreau-Jean sample every 20 steps holds the mean of the 20
+    steps' contact impulses over their time ("interval_mean", the default), or the last step's
+    impulses over its step ("last_step"); the latter are the samples of a run that records every
+    step, at the same times, to the last digit (the trajectory does not depend on the output)."""
+    from beltdrive.simulation import simulate
+
+    d = load_drive(EXAMPLES / "tensioner_three_pulley.toml")
+    h, n = 5e-5, 200
+
+    def run(every, forces):
+        dd = d.model_copy(update={
+            "belt": d.belt.model_copy(update={"elements": 24}),
+            "solver": d.solver.model_copy(update={"integrator": "moreau_jean", "step_s": h,
+                                                  "output_interval_s": every * h}),
+            "output": d.output.model_copy(update={"contact_forces": forces})})
+        out = simulate(dd, progress=False, t_end=n * h)
+        assert out.success, out.integration.message
+        rec = out.recorder
+        return np.asarray(rec.times), {k: np.stack(rec.data[k]) for k in
+                                       ("lambda_N_N", "lambda_T_N", "f_T_N_m", "f_N_N_m", "hub_load_N",
+                                        "belt_torque_Nm", "contact_set")}
+
+    t1, every_step = run(1, "interval_mean")
+    t20, last = run(20, "last_step")
+    _, mean = run(20, "interval_mean")
+    at = np.searchsorted(t1, t20 - 1e-12)
+    np.testing.assert_allclose(t1[at], t20, rtol=0, atol=1e-12)
+    for key in ("lambda_N_N", "lambda_T_N", "f_T_N_m", "f_N_N_m", "hub_load_N", "contact_set"):
+        np.testing.assert_allclose(last[key], every_step[key][at], rtol=1e-12, atol=1e-9, err_msg=key)
+    # the belt torques stay interval means
+    np.testing.assert_allclose(mean["belt_torque_Nm"], last["belt_torque_Nm"], rtol=1e-12)
+    # the default: each sample's impulses are the mean of the 20 steps before it, for the points
+    # that were in contact at every one of them
+    for j in range(1, len(t20)):
+        window = every_step["lambda_N_N"][at[j] - 19:at[j] + 1]
+        closed = np.all(window > 0.0, axis=0)
+        assert closed.sum() > 20
+        for key in ("lambda_N_N", "lambda_T_N"):
+            np.testing.assert_allclose(mean[key][j, closed], every_step[key][at[j] - 19:at[j] + 1, closed].mean(0),
+                                       rtol=1e-9, atol=1e-9, err_msg=key)
+    # and they differ from the last step's where the forces change within the interval
+    assert np.max(np.abs(mean["lambda_T_N"] - last["lambda_T_N"])) > 1e-3
+
+
 @pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),
                                         ({"theta": 1.5}, "theta"), ({"gap_stabilisation": 0.0}, "gap_stabilisation"),
                                         ({"gap_stabilisation": 1.5}, "gap_stabilisation")])

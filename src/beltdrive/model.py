@@ -453,6 +453,10 @@ class Output(_Strict):
     chunk_samples: Annotated[int, Field(ge=1)] = 200
     #: wall-clock seconds between two checkpoints (DIR/checkpoint.npz); 0: at every chunk
     checkpoint_interval_s: NonNegFloat = 60.0
+    #: Moreau-Jean: the contact forces a sample records, the mean of the impulses over the output
+    #: interval ("interval_mean") or the impulses of its last step over that step ("last_step");
+    #: the belt torques stay interval means.  RK4's samples hold the forces of the sampled state.
+    contact_forces: Literal["interval_mean", "last_step"] = "interval_mean"
 
     @field_validator("window_s")
     @classmethod

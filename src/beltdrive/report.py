@@ -448,12 +448,15 @@ def strongest_transverse_line(tr: dict | None):
 def contact_force_samples(ds, drive: Drive) -> dict:
     """What a sample's contact forces are: ``{"kind": "interval_mean", "interval_s", "steps"}``
     for Moreau-Jean, whose samples hold the mean of its impulses over the output interval (the
-    median time between samples, ``steps`` of the integrator), or ``{"kind": "at_sample"}`` for
-    RK4, whose samples hold the forces of the sampled state.  The stick zone's last point spacing,
+    median time between samples, ``steps`` of the integrator), ``{"kind": "last_step",
+    "step_s"}`` where its ``output.contact_forces`` is ``"last_step"``, or ``{"kind":
+    "at_sample"}`` for RK4, whose samples hold the forces of the sampled state.  The stick zone's last point spacing,
     where a sticking point's friction rises to mu f_N within a fraction of a millisecond, is
     smoothed by the interval mean (README, *Stick-zone friction (issue 13)*, item 13)."""
     if drive.solver.integrator != "moreau_jean":
         return {"kind": "at_sample"}
+    if drive.output.contact_forces == "last_step":
+        return {"kind": "last_step", "step_s": drive.solver.step_s}
     t = np.asarray(ds["time"].values, dtype=float)
     dt = float(np.median(np.diff(t))) if t.size > 1 else drive.solver.output_interval_s
     return {"kind": "interval_mean", "interval_s": dt, "steps": max(1, int(round(dt / drive.solver.step_s)))}
@@ -593,7 +596,8 @@ def format_report(rep: dict) -> str:
     cfs = rep.get("contact_force_samples")
     if cfs and cfs["kind"] == "interval_mean" and cfs["steps"] > 1:
         lines.append(f"  contact forces of the samples: means over each {1e3 * cfs['interval_s']:.4g} ms output interval "
-                     f"({cfs['steps']} Moreau-Jean steps), which smooth the stick zone's end (README, issue 13, item 13)")
+                     f"({cfs['steps']} Moreau-Jean steps), which smooth the stick zone's end (README, issue 13, item 13; "
+                     f"output.contact_forces = \"last_step\" records the last step's)")
     for name, sc in rep.get("stick_friction_scatter", {}).items():
         if sc["samples"]:
             lines.append(f"  stick-zone friction on {name:<22} {sc['zone_deg'][0]:.0f}-{sc['zone_deg'][1]:.0f} deg: "

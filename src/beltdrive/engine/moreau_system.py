@@ -30,7 +30,8 @@ class MoreauSystem(System):
     to the wheels) since the previous sample (impulses summed over the
     steps / their time: a sample of one step would alias the step-scale oscillation of the
     theta-method), and the sets and relative velocities of the last step; it then restarts the
-    sums.  It also records the energy flows since the start (:data:`~.moreau.ENERGY_TERMS`) and
+    sums.  With ``output.contact_forces = "last_step"`` its contact forces (and hub loads) are
+    those of the last step instead (README, issue 13, item 13).  It also records the energy flows since the start (:data:`~.moreau.ENERGY_TERMS`) and
     the kinetic energy of the bodies (:data:`~.output.ENERGY_VARIABLES`)."""
 
     par: MoreauParams | None = None
@@ -79,10 +80,14 @@ class MoreauSystem(System):
             return rec
         start, wrap = _cached(self, "_wrap_reference", lambda: _wrap_reference(self))
         pts = self.points
+        if self.drive.output.contact_forces == "last_step":  # the last step's impulses over its step
+            PN, PT, dt_c = par.last_PN.copy(), par.last_PT.copy(), float(par.last_h[0])
+        else:  # their mean over the output interval
+            PN, PT, dt_c = acc_PN, acc_PT, dt
         # one compiled call (each call from Python unboxes its arguments: ~20 us for the model's parts)
         gN, pulley, ang, sets, lN, lT, fN, fT, UT, F = _contact_sample(
             self._contact_all, model.contact, par.pulleys_la, model.bodies, bs, E, Ed, par.last_pulley, par.last_PN,
-            par.last_PT, par.last_mu, par.last_UT, acc_PN, acc_PT, dt, par.lookahead,
+            par.last_PT, par.last_mu, par.last_UT, PN, PT, dt_c, par.lookahead,
             np.ascontiguousarray(model.pulleys.side, dtype=float), start, wrap, pts.X,
             float(self.mesh.natural_length), pts.dS4, pts.elem, len(self.names))
         rec.update({
@@ -95,7 +100,7 @@ class MoreauSystem(System):
             "f_N_N_m": fN,
             "f_T_N_m": fT,
             "gT_dot_m_s": UT,
-            **hub_record(F),  # from the interval-mean impulses, as the forces above
+            **hub_record(F),  # from the same impulses as the forces above
         })
         return rec
 
