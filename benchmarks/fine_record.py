@@ -51,6 +51,16 @@ def drive_with(drive_file: Path, settings: list[str]):
     return parse_drive(data, drive_file.stem)
 
 
+def append_rows(path: Path | None, rows: list[dict]) -> int:
+    """Add ``rows`` to the ``rows`` of the JSON file ``path`` (the scripts' ``--json``; made if
+    missing, its other keys kept) when one is given; exit status 0."""
+    if path:
+        data = json.loads(path.read_text()) if path.exists() else {}
+        data["rows"] = data.get("rows", []) + rows
+        path.write_text(json.dumps(data, indent=1) + "\n")
+    return 0
+
+
 def fine_window(drive, settle_s: float, span_s: float, every: int):
     """The output dataset of ``drive`` over [settle_s, settle_s + span_s], every ``every``
     steps (the run from 0 to ``settle_s`` is not recorded), and the wall times of both parts."""

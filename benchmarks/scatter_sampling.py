@@ -17,12 +17,11 @@ report's bins and on 1 deg bins and the core ratio (:func:`beltdrive.report.stic
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fine_record import drive_with, fine_window  # noqa: E402
+from fine_record import append_rows, drive_with, fine_window  # noqa: E402
 
 from beltdrive.report import stick_friction_scatter  # noqa: E402
 
@@ -58,11 +57,7 @@ def main(argv=None) -> int:
             parts.append(f"{pulley.name} {f(sc['ratio'])} (1 deg {f(fine['ratio'])}, core {f(sc['core_ratio'])})")
         rows.append(row)
         print(f"{row['label']:24s} every {every:3d} steps ({1e3 * every * h:.3g} ms): " + "; ".join(parts), flush=True)
-    if a.json:
-        data = json.loads(a.json.read_text()) if a.json.exists() else {}
-        data["rows"] = data.get("rows", []) + rows
-        a.json.write_text(json.dumps(data, indent=1) + "\n")
-    return 0
+    return append_rows(a.json, rows)
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fine_record import drive_with, fine_window  # noqa: E402
+from fine_record import append_rows, drive_with, fine_window  # noqa: E402
 
 from beltdrive.report import STICK_ZONE_START_DEG, slip_onsets, stick_friction_scatter  # noqa: E402
 
@@ -122,11 +122,7 @@ def main(argv=None) -> int:
         row.update({"drive": str(a.drive), "settle_s": a.settle, "span_s": a.span,
                     "sample_s": every * drive.solver.step_s, "wall_s": [round(wall1, 1), round(wall2, 1)]})
         print(line(row), flush=True)
-    if a.json:
-        data = json.loads(a.json.read_text()) if a.json.exists() else {}
-        data["rows"] = data.get("rows", []) + rows
-        a.json.write_text(json.dumps(data, indent=1) + "\n")
-    return 0
+    return append_rows(a.json, rows)
 
 
 if __name__ == "__main__":
