@@ -4,7 +4,8 @@ For each ``beltdrive run`` directory: the stick-zone friction scatter ratio and 
 (driver / driven, :func:`beltdrive.report.stick_friction_scatter`), the driver torque, the
 tension difference, the speed loss against creep kinematics (in percent), the stick/slip
 boundary of each pulley, the largest penetration and the mid-span tension's standard
-deviation of each span, from :func:`beltdrive.report.steady_report`; in the JSON rows also the
+deviation of each span, and what the sampled contact forces are (Moreau-Jean's interval means
+or last step, RK4's forces at the sample), from :func:`beltdrive.report.steady_report`; in the JSON rows also the
 settings the studies change (integrator, elements, step, transverse damping, contact points, edge
 points, radii); runs that did not finish are skipped with a line that says so.
 
@@ -60,7 +61,8 @@ def row(run: Path) -> dict:
             "speed_loss_creep_kinematics_rad_s": r["speed_loss_creep_kinematics_rad_s"],
             "slip_starts_deg": [slip_start_deg(r["zones"][n]) for n in names],
             "max_penetration_m": r["max_penetration_m"],
-            "span_tension_std_N": [s["std_N"] for s in r.get("span_vibration", [])]}
+            "span_tension_std_N": [s["std_N"] for s in r.get("span_vibration", [])],
+            "contact_force_samples": r.get("contact_force_samples")}
 
 
 def plot_ratios(rows: list[dict], path: Path) -> None:
@@ -110,6 +112,15 @@ def plot_ratios(rows: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
+def forces_text(x: dict) -> str:
+    """What the run's sampled contact forces are (:func:`beltdrive.report.contact_force_samples`):
+    "1 ms means of 20 steps", "last step" or "at the sample"."""
+    cfs = x.get("contact_force_samples") or {}
+    if cfs.get("kind") == "interval_mean":
+        return f"{1e3 * cfs['interval_s']:.3g} ms means of {cfs['steps']} steps"
+    return {"last_step": "last step", "at_sample": "at the sample"}.get(cfs.get("kind"), "-")
+
+
 def finished(run: Path) -> bool:
     """Whether the run's ``summary.json`` says it reached its end; prints why not otherwise."""
     status = json.loads((run / "summary.json").read_text()).get("status")
@@ -130,7 +141,7 @@ def main(argv=None) -> int:
               f"{fmt3(x['core_ratio'][1])}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
               f"speed loss {x['speed_loss_rad_s']:.3f} rad/s ({dev:+.1f} % from creep kinematics), slip from "
               f"{x['slip_starts_deg'][0]:.0f} / {x['slip_starts_deg'][1]:.0f} deg, penetration "
-              f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N")
+              f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N; forces {forces_text(x)}")
     return write_rows(args.json, rows)
 
 
