@@ -35,7 +35,8 @@ from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "slip_onsets", "contact_force_samples", "string_modes", "folded_frequency", "folded_string_modes", "format_report"]
+           "slip_onsets", "contact_force_samples", "string_modes", "folded_frequency", "folded_string_modes",
+           "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
 SPAN_STATIONS = (0.25, 0.5, 0.75)
@@ -186,8 +187,9 @@ def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZO
     over which r stayed at or above 0.1 and 0.5 before the onset, in point spacings
     (``rise_from_0_1``, ``rise_from_0_5``), the mean of r squared over the last point
     spacing (``r2_last_spacing``, 1/3 for a linear rise from 0 to mu f_N), and r at
-    ``RISE_GRID`` spacings before the onset (``r_profile``, linear between samples).  ``point_spacing_deg``
-    as :func:`stick_friction_scatter` gives it, at the mean f_N of the last sticking samples.
+    ``RISE_GRID`` spacings before the onset (``r_profile``, linear between samples).
+    ``point_spacing_deg`` as :func:`stick_friction_scatter` gives it, at the mean f_N of the last
+    sticking samples.
 
     Where the contact is exact Coulomb friction, a point only starts to slide once its friction
     reaches mu f_N; the rise takes about one point spacing of travel (README, *Stick-zone
@@ -450,9 +452,10 @@ def contact_force_samples(ds, drive: Drive) -> dict:
     for Moreau-Jean, whose samples hold the mean of its impulses over the output interval (the
     median time between samples, ``steps`` of the integrator), ``{"kind": "last_step",
     "step_s"}`` where its ``output.contact_forces`` is ``"last_step"``, or ``{"kind":
-    "at_sample"}`` for RK4, whose samples hold the forces of the sampled state.  The stick zone's last point spacing,
-    where a sticking point's friction rises to mu f_N within a fraction of a millisecond, is
-    smoothed by the interval mean (README, *Stick-zone friction (issue 13)*, item 13)."""
+    "at_sample"}`` for RK4, whose samples hold the forces of the sampled state.  The stick
+    zone's last point spacing, where a sticking point's friction rises to mu f_N within a
+    fraction of a millisecond, is smoothed by the interval mean (README, *Stick-zone friction
+    (issue 13)*, item 13)."""
     if drive.solver.integrator != "moreau_jean":
         return {"kind": "at_sample"}
     if drive.output.contact_forces == "last_step":

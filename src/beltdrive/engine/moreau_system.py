@@ -31,8 +31,9 @@ class MoreauSystem(System):
     steps / their time: a sample of one step would alias the step-scale oscillation of the
     theta-method), and the sets and relative velocities of the last step; it then restarts the
     sums.  With ``output.contact_forces = "last_step"`` its contact forces (and hub loads) are
-    those of the last step instead (README, issue 13, item 13).  It also records the energy flows since the start (:data:`~.moreau.ENERGY_TERMS`) and
-    the kinetic energy of the bodies (:data:`~.output.ENERGY_VARIABLES`)."""
+    those of the last step instead (README, issue 13, item 13).  It also records the energy
+    flows since the start (:data:`~.moreau.ENERGY_TERMS`) and the kinetic energy of the bodies
+    (:data:`~.output.ENERGY_VARIABLES`)."""
 
     par: MoreauParams | None = None
     #: samples carry the energy flows (:data:`~.output.ENERGY_VARIABLES`)
