@@ -124,9 +124,9 @@ def test_contact_forces_of_the_samples_are_interval_means_or_the_last_step():
         out = simulate(dd, progress=False, t_end=n * h)
         assert out.success, out.integration.message
         rec = out.recorder
-        return np.asarray(rec.times), {k: np.stack(rec.data[k]) for k in
+        return np.asarray(rec.times), {"summary": out.summary, **{k: np.stack(rec.data[k]) for k in
                                        ("lambda_N_N", "lambda_T_N", "f_T_N_m", "f_N_N_m", "hub_load_N",
-                                        "belt_torque_Nm", "contact_set")}
+                                        "belt_torque_Nm", "contact_set")}}
 
     t1, every_step = run(1, "interval_mean")
     t20, last = run(20, "last_step")
@@ -148,6 +148,10 @@ def test_contact_forces_of_the_samples_are_interval_means_or_the_last_step():
                                        rtol=1e-9, atol=1e-9, err_msg=key)
     # and they differ from the last step's where the forces change within the interval
     assert np.max(np.abs(mean["lambda_T_N"] - last["lambda_T_N"])) > 1e-3
+    # summary.json says which (beltdrive.report.contact_force_samples)
+    assert last["summary"]["contact_force_samples"] == {"kind": "last_step", "step_s": h}
+    assert mean["summary"]["contact_force_samples"] == {"kind": "interval_mean", "interval_s": pytest.approx(20 * h),
+                                                        "steps": 20}
 
 
 @pytest.mark.parametrize("bad, field", [({"integrator": "euler"}, "integrator"), ({"theta": 0.4}, "theta"),

@@ -86,6 +86,7 @@ def test_summary_carries_the_scatter_ratio(run):
     core = run.summary["pulleys"]["driver"]["stick_friction_scatter_core_ratio"]
     assert core == pytest.approx(sc["core_ratio"], rel=1e-12) and core <= ratio
     assert run.summary["pulleys"]["driven"]["stick_friction_scatter_ratio"] is not None
+    assert run.summary["contact_force_samples"] == {"kind": "at_sample"}  # RK4: the forces at the sample
     # beside it, each span's vibration over the window (beltdrive.report.span_tension_lines)
     sv = span_tension_lines(run.dataset(), (0.05, 0.1))
     for sp, ln in zip(run.summary["spans"], sv, strict=True):
