@@ -461,7 +461,7 @@ def contact_force_samples(ds, drive: Drive) -> dict:
     if drive.output.contact_forces == "last_step":
         return {"kind": "last_step", "step_s": drive.solver.step_s}
     t = np.asarray(ds["time"].values, dtype=float)
-    dt = float(np.median(np.diff(t))) if t.size > 1 else drive.solver.output_interval_s
+    dt = float(f"{np.median(np.diff(t)):.12g}") if t.size > 1 else drive.solver.output_interval_s  # no round-off digits
     return {"kind": "interval_mean", "interval_s": dt, "steps": max(1, int(round(dt / drive.solver.step_s)))}
 
 
