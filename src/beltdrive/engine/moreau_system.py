@@ -82,7 +82,7 @@ class MoreauSystem(System):
         start, wrap = _cached(self, "_wrap_reference", lambda: _wrap_reference(self))
         pts = self.points
         if self.drive.output.contact_forces == "last_step":  # the last step's impulses over its step
-            PN, PT, dt_c = par.last_PN.copy(), par.last_PT.copy(), float(par.last_h[0])
+            PN, PT, dt_c = par.last_PN, par.last_PT, float(par.last_h[0])
         else:  # their mean over the output interval
             PN, PT, dt_c = acc_PN, acc_PT, dt
         # one compiled call (each call from Python unboxes its arguments: ~20 us for the model's parts)
