@@ -299,8 +299,9 @@ def test_contact_force_samples_say_what_a_sample_holds():
 
 
 def _moreau_drive():
-    """The free-running drive integrated by Moreau-Jean at 1e-4 s (at its example's 5e-5 s the
-    impulse LCP of the fully sticking wraps fails at 0.036 s: Lemke's iteration limit, size 72)."""
+    """The free-running drive integrated by Moreau-Jean at 1e-4 s (at 2.5e-5 s the impulse LCP of
+    the fully sticking wraps fails at 0.048 s: Lemke's iteration limit, size 72;
+    ``benchmarks/free_running_landing.py``, 2026-12-24)."""
     d = _drive().model_dump()
     d["solver"].update({"integrator": "moreau_jean", "step_s": 1e-4})
     d["contact"] = {}
@@ -309,9 +310,10 @@ def _moreau_drive():
 
 @pytest.mark.xfail(strict=True, reason="issue 13, open: Moreau-Jean freezes an antisymmetric friction couple "
                                        "into the stick zone (the x = L/4 and 3L/4 points of each element "
-                                       "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.21, measured), left by the "
-                                       "node points of the entering elements, dropped while they stick "
-                                       "(without them, wrap_edge_points = [], 0.13)")
+                                       "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.21 at these 20 elements), made "
+                                       "where the points land; ratio 0.037-0.046 at 60-100 elements, "
+                                       "0.08-0.10 at 120-160 (README issue 13, item 14; "
+                                       "benchmarks/free_running_landing.py)")
 def test_stick_zone_of_a_free_running_belt_carries_no_friction_with_moreau_jean():
     """Every integrator must meet the stick-zone target (issue 13); Moreau-Jean does not yet.
     Strict: the day it does, this test fails and the mark must go."""
