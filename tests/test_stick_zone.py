@@ -308,6 +308,29 @@ def _moreau_drive():
     return parse_drive(d)
 
 
+def test_free_running_stick_zone_with_moreau_jean_at_80_elements():
+    """Moreau-Jean meets the stick-zone target on the free-running belt at 60-100 elements (README
+    issue 13, item 14; not at the 20 of the strict xfail below): guarded at 80. At 3 ms the points
+    wrapped from the start, not yet past the entry, carry under 1 % of f_N (the start's geometry
+    is frictionless to that level): the couple of the window (about 3 % of f_N here) comes in
+    where the points land."""
+    d = _moreau_drive().model_dump()
+    d["belt"]["elements"] = 80
+    out = simulate(parse_drive(d))
+    assert out.success
+    ds = out.dataset()
+    sc = stick_friction_scatter(ds, 0, (0.05, 0.1))
+    assert sc["zone_deg"][1] > 150.0 and sc["samples"] > 1000
+    assert sc["ratio"] < 0.05
+    assert abs(sc["f_T_mean_N_m"]) < 0.01 * sc["f_N_mean_N_m"]
+    start = ds.sel(time=3e-3, method="nearest")
+    ang = np.degrees(start["contact_wrap_angle_rad"].values)
+    wrapped = ((start["contact_pulley"].values == 0) & (start["contact_set"].values == SET_STICKING)
+               & (ang > 30.0 + np.degrees(OMEGA * float(start.time)) + 5.0) & (ang < 150.0))
+    assert wrapped.sum() > 20
+    assert np.max(np.abs(start["f_T_N_m"].values[wrapped])) < 0.01 * sc["f_N_mean_N_m"]
+
+
 @pytest.mark.xfail(strict=True, reason="issue 13, open: Moreau-Jean freezes an antisymmetric friction couple "
                                        "into the stick zone (the x = L/4 and 3L/4 points of each element "
                                        "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.21 at these 20 elements), made "
