@@ -87,6 +87,8 @@ def test_summary_carries_the_scatter_ratio(run):
     assert core == pytest.approx(sc["core_ratio"], rel=1e-12) and core <= ratio
     assert run.summary["pulleys"]["driven"]["stick_friction_scatter_ratio"] is not None
     assert run.summary["contact_force_samples"] == {"kind": "at_sample"}  # RK4: the forces at the sample
+    means = run.summary["pulleys"]["driver"]["stick_friction_point_means_N_m"]
+    assert means == pytest.approx(sc["point_f_T_mean_N_m"], rel=1e-12) and len(means) == 2
     # beside it, each span's vibration over the window (beltdrive.report.span_tension_lines)
     sv = span_tension_lines(run.dataset(), (0.05, 0.1))
     for sp, ln in zip(run.summary["spans"], sv, strict=True):
@@ -239,6 +241,34 @@ def test_core_scatter_leaves_out_the_last_point_spacing():
     # without the drive (or its belt points) the diagnostic is absent
     bare = stick_friction_scatter(ds.drop_vars("bp_x_m"), 0, (0.0, 0.3))
     assert bare["core_ratio"] is None and bare["ratio"] == pytest.approx(sc["ratio"])
+
+
+def test_point_means_find_the_couple_of_an_element():
+    """The mean friction of the core zone by place in the element: the drive's 20 elements carry
+    the points 0, 1/4, 1/2, 3/4 (the edge points 0 and 1/2 open here) in that order; the points
+    at 1/4 carry -200 N/m and those at 3/4 +250 N/m, plus noise, all sticking from 0 to 120 deg
+    (the edge points on no pulley)."""
+    drive = _drive()
+    n_t, L = 6, 0.05
+    xi = np.tile([0.0, 0.25, 0.5, 0.75], 20)
+    ang = np.linspace(0.0, 120.0, xi.size)
+    rng = np.random.default_rng(3)
+    fT = np.where(xi == 0.25, -200.0, 250.0)[None, :] + rng.normal(0.0, 10.0, (n_t, xi.size))
+    sets = np.where(np.isin(xi, (0.25, 0.75)), SET_STICKING, 0)[None, :].repeat(n_t, 0)
+    fN = np.full((n_t, xi.size), 1000.0)
+    ds = _wrap_samples(np.linspace(0.0, 0.3, n_t), ang, sets, fN, fT).assign(bp_x_m=(("bp",), np.arange(20) * L))
+    off = np.where(np.isin(xi, (0.25, 0.75)), 0, -1)[None, :].repeat(n_t, 0)  # the edge points: on no pulley
+    ds = ds.assign(contact_pulley=(("time", "cp"), off))
+    ds.attrs["drive_json"] = drive.model_dump_json()
+    sc = stick_friction_scatter(ds, 0, (0.0, 0.3))
+    assert sc["zone_deg"][1] > 115.0
+    core = (ang >= 30.0) & (ang < sc["core_zone_deg"][1])
+    assert sc["point_x"] == [0.25, 0.75]
+    assert sc["point_f_T_mean_N_m"][0] == pytest.approx(np.mean(fT[:, core & (xi == 0.25)]), rel=1e-12)
+    assert sc["point_f_T_mean_N_m"][1] == pytest.approx(np.mean(fT[:, core & (xi == 0.75)]), rel=1e-12)
+    assert sc["point_f_T_mean_N_m"] == pytest.approx([-200.0, 250.0], abs=5.0)
+    # results whose points are not the drive's: no means
+    assert stick_friction_scatter(ds.isel(cp=slice(0, 79)), 0, (0.0, 0.3))["point_f_T_mean_N_m"] is None
 
 
 def test_slip_onsets_trace_the_rise_before_each_onset():

@@ -123,6 +123,13 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     length rises from about 0 to mu f_N while it still sticks (the discrete form of creep
     theory's jump), and ``ratio`` counts it.  None where the zone is shorter than a spacing, or
     without the drive (``drive``, or the results file's ``drive_json``) or the belt points.
+
+    Also over the core zone, with the drive: the mean friction of the sticking samples at each
+    place of ``contact.points`` in its element (``point_x`` the places x/L, sorted;
+    ``point_f_T_mean_N_m`` the means, None where a place has no sample). Two points per element
+    that carry opposite means hold a strain difference between the belt inside an element and
+    the belt across its nodes, frozen where the points landed (README, *Stick-zone friction
+    (issue 13)*, item 14).
     """
     if bin_deg is None:
         z = zones_along_wrap(ds, pulley_index, window)
@@ -131,7 +138,8 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
         edges, frac = _stick_fraction_on_grid(ds, pulley_index, window, bin_deg, bin_offset_deg)
     out = {"zone_deg": None, "samples": 0, "std_N_m": None, "ratio": None, "f_T_mean_N_m": None,
            "f_T_p05_N_m": None, "f_T_p95_N_m": None, "f_N_mean_N_m": None, "point_spacing_deg": None,
-           "core_zone_deg": None, "core_std_N_m": None, "core_ratio": None}
+           "core_zone_deg": None, "core_std_N_m": None, "core_ratio": None, "point_x": None,
+           "point_f_T_mean_N_m": None}
     if edges.size == 0:
         return out
     end = None
@@ -167,7 +175,25 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
             c_N = float(np.mean(sel["f_N_N_m"].values[core]))
             out.update({"core_zone_deg": [start_deg, end - spacing], "core_std_N_m": c_std,
                         "core_ratio": c_std / c_N if c_N > 0 else None})
+            out.update(_point_means(sel, core, drive if drive is not None else _drive_of(ds)))
     return out
+
+
+def _point_means(sel, take: np.ndarray, drive: Drive) -> dict:
+    """``point_x`` and ``point_f_T_mean_N_m`` of :func:`stick_friction_scatter` over the samples
+    ``take`` of ``sel`` (empty where the results' contact points are not the drive's)."""
+    from .engine.build import contact_points
+
+    _, xi, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, drive.belt.elements)
+    if xi.size != sel.sizes.get("cp", -1):
+        return {}
+    fT = sel["f_T_N_m"].values
+    places = sorted({x % 1.0 for x in drive.contact.points})
+    means = []
+    for x in places:
+        m = take & (xi == x)[None, :]
+        means.append(float(np.mean(fT[m])) if m.any() else None)
+    return {"point_x": places, "point_f_T_mean_N_m": means}
 
 
 #: spacings before a slip onset at which :func:`slip_onsets` gives r (``r_profile``)
@@ -611,6 +637,12 @@ def format_report(rep: dict) -> str:
                 lines.append(f"    without the last point spacing ({sc['point_spacing_deg']:.1f} deg), "
                              f"{sc['core_zone_deg'][0]:.0f}-{sc['core_zone_deg'][1]:.0f} deg: std "
                              f"{sc['core_std_N_m']:.4g} N/m, ratio {sc['core_ratio']:.4g}")
+            if sc.get("point_f_T_mean_N_m") and len(sc["point_x"]) > 1:
+                fmt = lambda v: "-" if v is None else f"{v:+.4g}"  # noqa: E731
+                lines.append("    mean f_T there by place in the element (x/L "
+                             + " / ".join(f"{x:g}" for x in sc["point_x"]) + "): "
+                             + " / ".join(fmt(v) for v in sc["point_f_T_mean_N_m"])
+                             + " N/m (opposite signs: a couple frozen where the points landed; README, issue 13, item 14)")
             if sc.get("ratio_1deg_bins") is not None:
                 lines.append(f"    with the zone's end found on 1 deg bins instead of 36 along the wrap: ratio "
                              f"{sc['ratio_1deg_bins']:.4g} (the bins decide how much of the stick->slip rise "

@@ -338,7 +338,8 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
     scatter of :func:`beltdrive.report.stick_friction_scatter` over the summary's window (None
     where the window holds no sticking sample of that pulley's stick zone), and beside it
     ``stick_friction_scatter_core_ratio``, the same without the zone's last contact-point
-    spacing (its ``core_ratio``); with the ``drive``, ``contact_force_samples``: what the sampled
+    spacing (its ``core_ratio``), and ``stick_friction_point_means_N_m``, the mean friction there
+    at each place of ``contact.points`` in its element (its ``point_f_T_mean_N_m``); with the ``drive``, ``contact_force_samples``: what the sampled
     contact forces the ratios are computed from are (:func:`beltdrive.report.contact_force_samples`:
     Moreau-Jean's interval means, its last step, or RK4's forces at the sample)."""
     from .report import contact_force_samples, stick_friction_scatter
@@ -350,6 +351,9 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
         sc = stick_friction_scatter(ds, k, window, drive=drive)
         summary["pulleys"][name]["stick_friction_scatter_ratio"] = _f(sc["ratio"])
         summary["pulleys"][name]["stick_friction_scatter_core_ratio"] = _f(sc["core_ratio"])
+        means = sc["point_f_T_mean_N_m"]
+        summary["pulleys"][name]["stick_friction_point_means_N_m"] = (
+            None if means is None else [_f(v) for v in means])
     if drive is not None:
         summary["contact_force_samples"] = contact_force_samples(ds, drive)
 
