@@ -124,8 +124,9 @@ def arc_mismatch(win, elem, xi, L: float, pts, lo_deg: float = 40.0, hi_deg: flo
             "slope_N_m": slope, "correlation": float(np.corrcoef(X, Y)[0, 1])}
 
 
-def case(elements: int, theta: float, settings: list[str]) -> dict:
-    """One run of the free-running drive and its row."""
+def drive_of(elements: int, theta: float, settings: list[str], every_step: bool = False):
+    """The free-running drive with ``elements``, Moreau-Jean's ``theta`` and each ``KEY=VALUE`` of
+    ``settings`` set (one value each), recorded every step with ``every_step``."""
     data = copy.deepcopy(DRIVE)
     data["belt"]["elements"] = elements
     data["solver"]["theta"] = theta
@@ -134,7 +135,14 @@ def case(elements: int, theta: float, settings: list[str]) -> dict:
         if len(values) != 1:
             raise SystemExit(f"--set {item}: give one value")
         apply_setting(data, key, values[0])
-    drive = parse_drive(data)
+    if every_step:
+        data["solver"]["output_interval_s"] = data["solver"]["step_s"]
+    return parse_drive(data)
+
+
+def case(elements: int, theta: float, settings: list[str]) -> dict:
+    """One run of the free-running drive and its row."""
+    drive = drive_of(elements, theta, settings)
     t0 = time.perf_counter()
     out = simulate(drive)
     wall = time.perf_counter() - t0
@@ -193,14 +201,7 @@ def entry_slips(elements: int, theta: float, settings: list[str]) -> dict:
     where (10/50/90 % of those samples' wrap angles, ``slip_deg_p10_p50_p90``), and the smallest
     normal force there between 5 and 30 deg over the wrap's pressure (mean f_N at 60-150 deg,
     ``min_f_N_over_pressure``)."""
-    data = copy.deepcopy(DRIVE)
-    data["belt"]["elements"] = elements
-    data["solver"]["theta"] = theta
-    for item in settings:
-        key, values = parse_set(item)
-        apply_setting(data, key, values[0])
-    data["solver"]["output_interval_s"] = data["solver"]["step_s"]
-    drive = parse_drive(data)
+    drive = drive_of(elements, theta, settings, every_step=True)
     out = simulate(drive)
     ds = out.dataset().sel(time=slice(*WINDOW))
     ang = np.degrees(ds["contact_wrap_angle_rad"].values)
@@ -223,14 +224,7 @@ def trace(elements: int, theta: float, settings: list[str], after_s: float = 0.1
     belt from its second point across the front node to the next element's first point (each:
     centre-line length over material length, less 1), the chords between those points [m], and
     the two points' normal force and friction [N/m] and their gaps [um] (to the nearest pulley)."""
-    data = copy.deepcopy(DRIVE)
-    data["belt"]["elements"] = elements
-    data["solver"]["theta"] = theta
-    for item in settings:
-        key, values = parse_set(item)
-        apply_setting(data, key, values[0])
-    data["solver"]["output_interval_s"] = data["solver"]["step_s"]
-    drive = parse_drive(data)
+    drive = drive_of(elements, theta, settings, every_step=True)
     out = simulate(drive)
     ds = out.dataset().sel(time=slice(after_s - 0.01, WINDOW[1]))
     L = out.system.mesh.element.L
