@@ -24,9 +24,12 @@ driver:
         [--set KEY=VALUE ...] [--label NAME] [--json FILE]
     PYTHONPATH=src python benchmarks/free_running_landing.py --trace --elements 120
     PYTHONPATH=src python benchmarks/free_running_landing.py --slips [--elements ...] [--json FILE]
+    PYTHONPATH=src python benchmarks/free_running_landing.py --rest [--elements ...] [--json FILE]
 
 ``--trace``: one element's landing, every step (:func:`trace`); ``--slips``: how often the points
-slide just after the entry (:func:`entry_slips`, rows with ``"kind": "entry_slips"``).
+slide just after the entry (:func:`entry_slips`, rows with ``"kind": "entry_slips"``); ``--rest``:
+the normal forces behind the contact's start of the belt at rest (:func:`rest_reactions`, rows
+with ``"kind": "rest_reactions"``).
 
 ``--set belt.inertia_m4=2.08e-12`` changes one key of the drive (dotted path, TOML value, as
 ``beltdrive sweep --set``); ``--json FILE`` adds the rows to the rows already in FILE.
@@ -217,6 +220,27 @@ def entry_slips(elements: int, theta: float, settings: list[str]) -> dict:
             "min_f_N_over_pressure": float(np.min(fN[entry & (ang > 5.0)])) / p_wrap}
 
 
+#: the free-running drive at rest: pulleys held, belt still, Kelvin damping raised to settle it in 0.15 s
+AT_REST = ["pulleys.driver.drive.profile.value=0.0", "pulleys.driven.drive.profile.value=0.0",
+           "belt.initial_speed_m_s=0.0", "belt.damping_Pa_s=50000.0"]
+
+
+def rest_reactions(elements: int, theta: float, settings: list[str], n_points: int = 8) -> dict:
+    """The belt at rest on the held pulleys (:data:`AT_REST`, then ``settings``) at 0.15 s: the
+    normal force of the driver's first ``n_points`` contact points from where the contact starts,
+    over the wrap's pressure (the median f_N of the wrap), and their wrap angles [deg]."""
+    drive = drive_of(elements, theta, AT_REST + settings)
+    out = simulate(drive)
+    ds = out.dataset().isel(time=-1)
+    on = ds["contact_pulley"].values == 0
+    ang = np.degrees(ds["contact_wrap_angle_rad"].values[on])
+    fN = ds["f_N_N_m"].values[on]
+    order = np.argsort(ang)[:n_points]
+    return {"kind": "rest_reactions", "elements": elements, "theta": theta, "set": settings,
+            "success": bool(out.success), "wrap_deg": ang[order].tolist(),
+            "f_N_over_pressure": (fN[order] / float(np.median(fN))).tolist()}
+
+
 def trace(elements: int, theta: float, settings: list[str], after_s: float = 0.1, every: int = 5) -> None:
     """Print the landing of one element: the first whose first contact point lands on the driver
     after ``after_s``, sampled every step. Per sample: the wrap angle of its first point, the
@@ -268,6 +292,8 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
     ap.add_argument("--slips", action="store_true",
                     help="sample every step and count the slides between the entry and 30 deg (entry_slips)")
+    ap.add_argument("--rest", action="store_true",
+                    help="the belt at rest: the first contact points' normal forces (rest_reactions)")
     ap.add_argument("--trace", action="store_true",
                     help="print the landing of one element, every step, for the first --elements and --theta")
     a = ap.parse_args(argv)
@@ -278,6 +304,12 @@ def main(argv=None) -> int:
     f = lambda x: "   -  " if x is None else f"{x:6.1f}"  # noqa: E731
     for theta in (float(x) for x in a.theta.split(",")):
         for n in (int(x) for x in a.elements.split(",")):
+            if a.rest:
+                row = {"label": a.label, **rest_reactions(n, theta, a.set)}
+                rows.append(row)
+                print(f"{a.label:16s} theta {theta:.2f} {n:4d} el, at rest: f_N over the pressure from the contact's "
+                      f"start {np.round(row['f_N_over_pressure'], 2)} at {np.round(row['wrap_deg'], 1)} deg", flush=True)
+                continue
             if a.slips:
                 row = {"label": a.label, **entry_slips(n, theta, a.set)}
                 rows.append(row)
