@@ -51,6 +51,17 @@ def drive_with(drive_file: Path, settings: list[str]):
     return parse_drive(data, drive_file.stem)
 
 
+def window_arguments(ap, span_s: float) -> None:
+    """The options of the scripts that record a window of a drive file and add rows to a table:
+    ``--set KEY=VALUE`` (:func:`drive_with`), ``--settle`` and ``--span`` [s] (:func:`fine_window`,
+    ``span_s`` the default span), ``--label`` and ``--json`` (:func:`append_rows`)."""
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="change a key of the drive file")
+    ap.add_argument("--settle", type=float, default=1.0, help="time integrated before recording [s]")
+    ap.add_argument("--span", type=float, default=span_s, help="recorded time [s]")
+    ap.add_argument("--label", help="name of the case (default: the file's stem)")
+    ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
+
+
 def append_rows(path: Path | None, rows: list[dict]) -> int:
     """Add ``rows`` to the ``rows`` of the JSON file ``path`` (the scripts' ``--json``; made if
     missing, its other keys kept) when one is given; exit status 0."""

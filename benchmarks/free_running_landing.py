@@ -52,7 +52,7 @@ from beltdrive.engine.build import contact_points  # noqa: E402
 from beltdrive.element import shape, shape_dx  # noqa: E402
 from beltdrive.engine.constants import SET_SLIDING, SET_STICKING  # noqa: E402
 from beltdrive.model import parse_drive  # noqa: E402
-from beltdrive.report import stick_friction_scatter  # noqa: E402
+from beltdrive.report import contact_places, friction_by_place, stick_friction_scatter  # noqa: E402
 from beltdrive.simulation import simulate  # noqa: E402
 from beltdrive.sweep import apply_setting, parse_set  # noqa: E402
 
@@ -75,15 +75,6 @@ DRIVE = {
                "progress": False},
     "output": {"window_s": list(WINDOW)},
 }
-
-
-def _couple(fT, on, xi, pts):
-    """Mean f_T [N/m] of the samples ``on`` at the element's two points ``pts`` (x/L; None: none)."""
-    out = []
-    for x in pts:
-        m = on & (xi == x)[None, :]
-        out.append(float(np.mean(fT[m])) if m.any() else None)
-    return out
 
 
 def _arc(E: np.ndarray, a: float, b: float, L: float) -> float:
@@ -151,8 +142,8 @@ def case(elements: int, theta: float, settings: list[str]) -> dict:
     wall = time.perf_counter() - t0
     ds = out.dataset()
     sc = stick_friction_scatter(ds, 0, WINDOW, drive=drive)
-    elem, xi, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, drive.belt.elements)
-    pts = sorted({x % 1.0 for x in drive.contact.points})
+    elem, _, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, drive.belt.elements)
+    xi, pts = contact_places(drive)
     if len(pts) != 2:
         raise SystemExit("contact.points: this benchmark reads two points per element")
     t = ds.time.values
@@ -180,8 +171,9 @@ def case(elements: int, theta: float, settings: list[str]) -> dict:
     return {"elements": elements, "theta": theta, "set": settings, "step_s": drive.solver.step_s,
             "element_length_m": out.system.mesh.element.L, "success": bool(out.success), "window_s": list(WINDOW),
             "ratio": sc["ratio"], "core_ratio": sc["core_ratio"], "zone_deg": sc["zone_deg"],
-            "f_N_mean_N_m": sc["f_N_mean_N_m"], "couple_N_m": _couple(win["f_T_N_m"].values, sticking(win, 30, 150), xi, pts),
-            "initial_couple_N_m": _couple(start["f_T_N_m"].values, sticking(start, 30 + travelled + 5, 170), xi, pts),
+            "f_N_mean_N_m": sc["f_N_mean_N_m"], "couple_N_m": friction_by_place(win["f_T_N_m"].values, sticking(win, 30, 150), xi, pts)[0],
+            "initial_couple_N_m": friction_by_place(start["f_T_N_m"].values, sticking(start, 30 + travelled + 5, 170), xi,
+                                                   pts)[0],
             "entry_force_N": F_entry, "arc_mismatch": arc_mismatch(win, elem, xi, out.system.mesh.element.L, pts),
             "initial_arc_mismatch": arc_mismatch(start, elem, xi, out.system.mesh.element.L, pts, 30 + travelled + 5, 170)["mismatch"],
             "EA_over_half_L_N_m": drive.belt.youngs_modulus_Pa * drive.belt.area_m2 / (0.5 * out.system.mesh.element.L), "elastica_entry_force_N": float(np.sqrt(EI * S) / R),
@@ -252,8 +244,8 @@ def trace(elements: int, theta: float, settings: list[str], after_s: float = 0.1
     out = simulate(drive)
     ds = out.dataset().sel(time=slice(after_s - 0.01, WINDOW[1]))
     L = out.system.mesh.element.L
-    elem, xi, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, elements)
-    a, b = sorted({x % 1.0 for x in drive.contact.points})
+    elem, _, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, elements)
+    xi, (a, b) = contact_places(drive)
     t, nodes = ds.time.values, ds["nodes"].values
     pul, st = ds["contact_pulley"].values, ds["contact_set"].values
     fN, fT, gN = ds["f_N_N_m"].values, ds["f_T_N_m"].values, ds["gN_m"].values

@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fine_record import append_rows, drive_with, fine_window  # noqa: E402
+from fine_record import append_rows, drive_with, fine_window, window_arguments  # noqa: E402
 
 from beltdrive.report import stick_friction_scatter  # noqa: E402
 
@@ -29,12 +29,8 @@ from beltdrive.report import stick_friction_scatter  # noqa: E402
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("drive", type=Path)
-    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="change a key of the drive file")
+    window_arguments(ap, span_s=0.5)
     ap.add_argument("--sample-s", default="5e-5,2e-4,1e-3", help="output intervals [s], comma-separated")
-    ap.add_argument("--settle", type=float, default=1.0, help="time integrated before recording [s]")
-    ap.add_argument("--span", type=float, default=0.5, help="recorded time [s]")
-    ap.add_argument("--label", help="name of the case (default: the file's stem)")
-    ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
     a = ap.parse_args(argv)
     drive = drive_with(a.drive, a.set)
     h = drive.solver.step_s

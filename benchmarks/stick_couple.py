@@ -25,41 +25,30 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fine_record import append_rows, drive_with, fine_window  # noqa: E402
+from fine_record import append_rows, drive_with, fine_window, window_arguments  # noqa: E402
 
-from beltdrive.engine.build import contact_points  # noqa: E402
 from beltdrive.engine.constants import SET_STICKING  # noqa: E402
-from beltdrive.report import stick_friction_scatter  # noqa: E402
+from beltdrive.report import contact_places, friction_by_place, stick_friction_scatter  # noqa: E402
 
 
 def point_means(ds, drive, pulley: int, lo_deg: float, hi_deg: float, window) -> tuple[list, list, list]:
-    """The positions x/L of ``contact.points`` and, over the samples of ``window`` sticking on
+    """The places x/L of ``contact.points`` and, over the samples of ``window`` sticking on
     ``pulley`` between ``lo_deg`` and ``hi_deg``, the mean and standard deviation of f_T [N/m] of
-    the points at each position (None where none)."""
-    elem, xi, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, drive.belt.elements)
+    the points at each place (:func:`beltdrive.report.friction_by_place`; None where none)."""
+    xi, places = contact_places(drive)
     sel = ds.sel(time=slice(*window))
     ang = np.degrees(sel["contact_wrap_angle_rad"].values)
     on = ((sel["contact_pulley"].values == pulley) & (sel["contact_set"].values == SET_STICKING)
           & (ang >= lo_deg) & (ang < hi_deg))
-    fT = sel["f_T_N_m"].values
-    pts = sorted({x % 1.0 for x in drive.contact.points})
-    means, stds = [], []
-    for x in pts:
-        m = on & (xi == x)[None, :]
-        means.append(float(np.mean(fT[m])) if m.any() else None)
-        stds.append(float(np.std(fT[m])) if m.any() else None)
-    return pts, means, stds
+    means, stds = friction_by_place(sel["f_T_N_m"].values, on, xi, places)
+    return places, means, stds
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("drive", type=Path)
-    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="change a key of the drive file")
-    ap.add_argument("--settle", type=float, default=1.0, help="time integrated before recording [s]")
-    ap.add_argument("--span", type=float, default=0.3, help="recorded time [s]")
+    window_arguments(ap, span_s=0.3)
     ap.add_argument("--every", type=int, default=20, help="steps between samples")
-    ap.add_argument("--label", help="name of the case (default: the file's stem)")
-    ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
     a = ap.parse_args(argv)
     drive = drive_with(a.drive, a.set)
     window = (a.settle, a.settle + a.span)

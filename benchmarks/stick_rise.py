@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fine_record import append_rows, drive_with, fine_window  # noqa: E402
+from fine_record import append_rows, drive_with, fine_window, window_arguments  # noqa: E402
 
 from beltdrive.report import STICK_ZONE_START_DEG, slip_onsets, stick_friction_scatter  # noqa: E402
 
@@ -102,12 +102,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("drive", type=Path, nargs="?", help="drive file (not with --plot)")
     ap.add_argument("--plot", nargs=2, type=Path, metavar=("JSON", "PNG"), help="draw the rows of JSON into PNG")
-    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="change a key of the drive file")
-    ap.add_argument("--label", help="name of the case in the table (default: the file's stem)")
-    ap.add_argument("--settle", type=float, default=1.0, help="time integrated before recording [s]")
-    ap.add_argument("--span", type=float, default=0.06, help="recorded time [s]")
+    window_arguments(ap, span_s=0.06)
     ap.add_argument("--sample-s", type=float, default=5e-5, help="time between two samples [s] (a whole number of steps)")
-    ap.add_argument("--json", type=Path, help="add the rows to the rows of this file")
     a = ap.parse_args(argv)
     if a.plot:
         plot(json.loads(a.plot[0].read_text())["rows"], a.plot[1])

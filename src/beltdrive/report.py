@@ -35,7 +35,7 @@ from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "slip_onsets", "contact_force_samples", "string_modes", "folded_frequency", "folded_string_modes",
+           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "string_modes", "folded_frequency", "folded_string_modes",
            "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
@@ -166,6 +166,8 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     out.update({"std_N_m": std, "ratio": std / mean_N if mean_N > 0 else None,
                 "f_T_mean_N_m": float(np.mean(fT)), "f_T_p05_N_m": float(np.quantile(fT, 0.05)),
                 "f_T_p95_N_m": float(np.quantile(fT, 0.95)), "f_N_mean_N_m": mean_N})
+    if drive is None and "drive_json" in ds.attrs:
+        drive = _drive_of(ds)
     spacing = _point_spacing_deg(ds, pulley_index, mean_N, drive)
     if spacing is not None:
         out["point_spacing_deg"] = spacing
@@ -175,24 +177,39 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
             c_N = float(np.mean(sel["f_N_N_m"].values[core]))
             out.update({"core_zone_deg": [start_deg, end - spacing], "core_std_N_m": c_std,
                         "core_ratio": c_std / c_N if c_N > 0 else None})
-            out.update(_point_means(sel, core, drive if drive is not None else _drive_of(ds)))
+            out.update(_point_means(sel, core, drive))
     return out
+
+
+def contact_places(drive: Drive) -> tuple[np.ndarray, list[float]]:
+    """The place x/L in its element of every contact point of the results (``cp``, the order of
+    :func:`beltdrive.engine.build.contact_points`, edge points included) and the sorted places
+    of ``contact.points``."""
+    from .engine.build import contact_points
+
+    _, xi, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, drive.belt.elements)
+    return xi, sorted({x % 1.0 for x in drive.contact.points})
+
+
+def friction_by_place(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, places) -> tuple[list, list]:
+    """The mean and standard deviation of the friction ``fT`` (time, cp) [N/m] over the samples
+    ``take`` (time, cp) at each of ``places`` (x/L; ``xi`` the place of each point, from
+    :func:`contact_places`); None where a place has no sample."""
+    means, stds = [], []
+    for x in places:
+        v = fT[take & (xi == x)[None, :]]
+        means.append(float(np.mean(v)) if v.size else None)
+        stds.append(float(np.std(v)) if v.size else None)
+    return means, stds
 
 
 def _point_means(sel, take: np.ndarray, drive: Drive) -> dict:
     """``point_x`` and ``point_f_T_mean_N_m`` of :func:`stick_friction_scatter` over the samples
     ``take`` of ``sel`` (empty where the results' contact points are not the drive's)."""
-    from .engine.build import contact_points
-
-    _, xi, _ = contact_points(drive.contact.points, drive.contact.wrap_edge_points, drive.belt.elements)
+    xi, places = contact_places(drive)
     if xi.size != sel.sizes.get("cp", -1):
         return {}
-    fT = sel["f_T_N_m"].values
-    places = sorted({x % 1.0 for x in drive.contact.points})
-    means = []
-    for x in places:
-        m = take & (xi == x)[None, :]
-        means.append(float(np.mean(fT[m])) if m.any() else None)
+    means, _ = friction_by_place(sel["f_T_N_m"].values, take, xi, places)
     return {"point_x": places, "point_f_T_mean_N_m": means}
 
 

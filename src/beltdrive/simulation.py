@@ -339,9 +339,10 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
     where the window holds no sticking sample of that pulley's stick zone), and beside it
     ``stick_friction_scatter_core_ratio``, the same without the zone's last contact-point
     spacing (its ``core_ratio``), and ``stick_friction_point_means_N_m``, the mean friction there
-    at each place of ``contact.points`` in its element (its ``point_f_T_mean_N_m``); with the ``drive``, ``contact_force_samples``: what the sampled
-    contact forces the ratios are computed from are (:func:`beltdrive.report.contact_force_samples`:
-    Moreau-Jean's interval means, its last step, or RK4's forces at the sample)."""
+    at each place of ``contact.points`` in its element (its ``point_f_T_mean_N_m``); with the
+    ``drive``, ``contact_force_samples``: what the sampled contact forces the ratios are
+    computed from are (:func:`beltdrive.report.contact_force_samples`: Moreau-Jean's interval
+    means, its last step, or RK4's forces at the sample)."""
     from .report import contact_force_samples, stick_friction_scatter
 
     if ds.sizes.get("time", 0) == 0 or "contact_set" not in ds:
