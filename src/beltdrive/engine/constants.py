@@ -19,7 +19,7 @@ class Status(IntEnum):
     """Outcome of an evaluation, a step or a run (the one status enumeration of the engine)."""
 
     OK = 0
-    #: not even Lemke's algorithm (with a second covering vector) solved the contact LCP
+    #: not even Lemke's algorithm (three covering vectors, the regularised LCP) solved the contact LCP
     LCP_FAILED = 1
     #: the state is no longer finite
     DIVERGED = 2
@@ -87,6 +87,12 @@ MJ_MAX_PIVOT_ROUNDS = 40
 MJ_MAX_STALLS = 12
 #: Lemke's iteration limit is LEMKE_ITERATIONS_PER_ROW * (size + 1)
 LEMKE_ITERATIONS_PER_ROW = 50
+#: the last covering vector of Lemke's algorithm (after the regularised LCP) is d_i = 1 + frac(i *
+#: LEMKE_SPREAD) (the golden ratio's conjugate: no two rows get the same entry).  The first two
+#: (all ones, 1 + |b|/max|b|) keep the exact ties of a drive symmetric in its pulleys (equal rows
+#: for the two wraps), on which the lexicographic ratio test, with its tolerance, can cycle until
+#: the iteration limit
+LEMKE_SPREAD = 0.6180339887498949
 #: pivot threshold of Lemke's algorithm, relative to max(1, |A|, |d|)
 LEMKE_PIVOT_TOL = 1e-12
 #: ties of the lexicographic ratio test, relative to the column's largest entry

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..constants import (JIT, LEMKE_CHECK_FAILED, LEMKE_MAX_ITERATIONS, LEMKE_RAY, LEMKE_SOLVED, LEMKE_TIE_TOL,
-                         LEMKE_TRIVIAL)
+from ..constants import (JIT, LEMKE_CHECK_FAILED, LEMKE_MAX_ITERATIONS, LEMKE_RAY, LEMKE_SOLVED, LEMKE_SPREAD,
+                         LEMKE_TIE_TOL, LEMKE_TRIVIAL)
 from .warm import max_abs as _maxabs
 
-__all__ = ["lemke", "check_solution"]
+__all__ = ["lemke", "check_solution", "spread_covering"]
 
 _JIT = JIT
 
@@ -41,6 +41,17 @@ def _lexmin_row(T, rows, cvals, n, z0_row):
                 if r == z0_row:
                     return z0_row
     return rows[np.argmin(T[rows, m - 1] / cvals)]
+
+
+@njit(**_JIT)
+def spread_covering(n):
+    """The covering vector ``d_i = 1 + frac(i * LEMKE_SPREAD)``, i = 0 .. n-1: entries in [1, 2),
+    no two equal, so that rows equal in A and b (a drive symmetric in its pulleys) get different
+    ratios (see ``LEMKE_SPREAD``)."""
+    d = np.empty(n)
+    for i in range(n):
+        d[i] = 1.0 + (i * LEMKE_SPREAD) % 1.0
+    return d
 
 
 @njit(**_JIT)

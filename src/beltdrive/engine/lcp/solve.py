@@ -2,7 +2,13 @@
 previous solution, pivoting, local search), then Lemke's algorithm, then Lemke with another
 covering vector (it changes the pivot path, not the solution set), then Lemke on the LCP with a
 tiny diagonal regularisation of its mechanical block (``LCP_REGULARISATION``; the solution is
-accepted only if it solves the exact LCP within ``CHECK_TOL``).  With ``lcp_solver = "lemke"``
+accepted only if it solves the exact LCP within ``CHECK_TOL``), then Lemke on the exact LCP with
+the covering vector :func:`~beltdrive.engine.lcp.lemke.spread_covering`, whose entries are all
+different: on a drive symmetric in its pulleys the rows of the two wraps are equal up to
+round-off, the other covering vectors keep those ties and the lexicographic ratio test can cycle
+on them.  (It comes last so that every LCP the earlier runs solve is solved as before; on the
+singular LCP below it finds a solution too, but not the one of smallest forces along the null
+direction that the regularisation picks.)  With ``lcp_solver = "lemke"``
 the warm start is skipped.
 
 Why the last step: when every point of a long wrapped stretch sticks (all in I_N and I_H), the
@@ -33,7 +39,7 @@ from ..constants import (C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_FAILURES, C_LCP_R
                          LEMKE_SOLVED, LEMKE_TRIVIAL, MAX_PIVOT_ROUNDS, MAX_SEARCH, MAX_STALLS)
 from ..bodies import inverse_inertia
 from .assemble import full_scaled
-from .lemke import _finish, lemke
+from .lemke import _finish, lemke, spread_covering
 from .structured import BasisGeometry
 from .warm import lcp_block, lcp_warm, max_abs, repair_basis
 
@@ -144,7 +150,12 @@ def solve_lcp_geo(prob, nN, nH, geo, contact, data, max_pivot_rounds=MAX_PIVOT_R
                 lst = LEMKE_SOLVED
                 x = xr
                 yl = yr
-            else:
+        if not _is_solved(lst):
+            # exact ties (equal rows of a drive symmetric in its pulleys) can make all the runs
+            # above cycle: a covering vector with no two entries equal
+            data.counters[C_LCP_RETRIES] += 1
+            lst, x, yl, _it = lemke(As, bs, spread_covering(size), max_it, LEMKE_PIVOT_TOL, contact.check_tol)
+            if not _is_solved(lst):
                 data.counters[C_LCP_FAILURES] += 1
                 data.counters[C_FAILED_SIZE] = size
                 data.counters[C_FAILED_STATUS] = lst
