@@ -15,6 +15,10 @@ driver:
 * that strain difference itself (:func:`arc_mismatch`, from the recorded nodes: the strain of the
   belt between an element's two points less the strain across its node to the next point), with the slope and correlation of the couple on it, also at 3 ms
   (``initial_arc_mismatch``);
+* the standard deviation of those sticking points' friction split in three (``scatter_parts_N_m``,
+  :func:`beltdrive.report.friction_scatter_parts`): the couple (by place in the element), each point's own friction frozen
+  at its landing (its mean over the window less its place's), and what changes in time;
+  the strongest line of the frozen part, read at the points' passing rate (:func:`frozen_line`);
 * the normal force of the points between the entry and 30 deg beyond the wrap's pressure
   (``entry_force_N``), beside the elastica's concentrated force sqrt(EI S)/R at the start of a
   wrap (``elastica_entry_force_N``; compare differences between runs with other EI: the measure
@@ -52,7 +56,7 @@ from beltdrive.engine.build import contact_points  # noqa: E402
 from beltdrive.element import shape, shape_dx  # noqa: E402
 from beltdrive.engine.constants import SET_SLIDING, SET_STICKING  # noqa: E402
 from beltdrive.model import parse_drive  # noqa: E402
-from beltdrive.report import contact_places, friction_by_place, stick_friction_scatter  # noqa: E402
+from beltdrive.report import contact_places, friction_by_place, friction_scatter_parts, stick_friction_scatter  # noqa: E402
 from beltdrive.simulation import simulate  # noqa: E402
 from beltdrive.sweep import apply_setting, parse_set  # noqa: E402
 
@@ -118,6 +122,27 @@ def arc_mismatch(win, elem, xi, L: float, pts, lo_deg: float = 40.0, hi_deg: flo
             "slope_N_m": slope, "correlation": float(np.corrcoef(X, Y)[0, 1])}
 
 
+def frozen_line(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, places, passing_rate_Hz: float) -> dict:
+    """The strongest line of the friction each contact point froze at its landing (its mean over
+    the samples ``take`` less its place's mean: ``per_point`` of
+    :func:`beltdrive.report.friction_scatter_parts`), read in the belt's order of the points,
+    that is at their passing rate ``passing_rate_Hz`` (lines above half of it are folded):
+    ``frozen_line_Hz`` and its share of that part's variance (``frozen_line_share``)."""
+    cp = np.broadcast_to(np.arange(fT.shape[1]), fT.shape)[take]
+    v = fT[take]
+    pts = np.unique(cp)
+    if pts.size < 8:
+        return {"frozen_line_Hz": None, "frozen_line_share": None}
+    mean = np.array([v[cp == p].mean() for p in pts])
+    for x in places:
+        at = xi[pts] == x
+        mean[at] -= mean[at].mean()
+    Q = np.abs(np.fft.rfft(mean - mean.mean())) ** 2
+    k = int(np.argmax(Q[1:])) + 1
+    return {"frozen_line_Hz": float(np.fft.rfftfreq(pts.size)[k] * passing_rate_Hz),
+            "frozen_line_share": float(Q[k] / np.sum(Q[1:]))}
+
+
 def drive_of(elements: int, theta: float, settings: list[str], every_step: bool = False):
     """The free-running drive with ``elements``, Moreau-Jean's ``theta`` and each ``KEY=VALUE`` of
     ``settings`` set (one value each), recorded every step with ``every_step``."""
@@ -174,6 +199,9 @@ def case(elements: int, theta: float, settings: list[str]) -> dict:
             "f_N_mean_N_m": sc["f_N_mean_N_m"], "couple_N_m": friction_by_place(win["f_T_N_m"].values, sticking(win, 30, 150), xi, pts)[0],
             "initial_couple_N_m": friction_by_place(start["f_T_N_m"].values, sticking(start, 30 + travelled + 5, 170), xi,
                                                    pts)[0],
+            "scatter_parts_N_m": friction_scatter_parts(win["f_T_N_m"].values, sticking(win, 30, 150), xi, pts),
+            **frozen_line(win["f_T_N_m"].values, sticking(win, 30, 150), xi, pts,
+                          OMEGA * R / (out.system.mesh.element.L / len(pts))),
             "entry_force_N": F_entry, "arc_mismatch": arc_mismatch(win, elem, xi, out.system.mesh.element.L, pts),
             "initial_arc_mismatch": arc_mismatch(start, elem, xi, out.system.mesh.element.L, pts, 30 + travelled + 5, 170)["mismatch"],
             "EA_over_half_L_N_m": drive.belt.youngs_modulus_Pa * drive.belt.area_m2 / (0.5 * out.system.mesh.element.L), "elastica_entry_force_N": float(np.sqrt(EI * S) / R),
@@ -187,6 +215,19 @@ def _mm(row: dict) -> str:
     m0 = row["initial_arc_mismatch"]
     return (f"arc mismatch {m['mismatch']:.2e} (3 ms: {'-' if m0 is None else f'{m0:.1e}'}), couple on it {m['slope_N_m'] / row['EA_over_half_L_N_m']:.2f} "
             f"EA/(L/2) (r {m['correlation']:.2f})")
+
+
+def _parts(p: dict) -> str:
+    if p["total"] is None:
+        return "-"
+    return (f"{p['total']:.0f} N/m (couple {p['by_place']:.0f}, frozen per point {p['per_point']:.0f}, "
+            f"in time {p['in_time']:.0f})")
+
+
+def _line(row: dict) -> str:
+    if row["frozen_line_Hz"] is None:
+        return ""
+    return f", its line {row['frozen_line_Hz']:.0f} Hz ({100 * row['frozen_line_share']:.0f} %)"
 
 
 def entry_slips(elements: int, theta: float, settings: list[str]) -> dict:
@@ -319,7 +360,8 @@ def main(argv=None) -> int:
             print(f"{a.label:16s} theta {theta:.2f} {n:4d} el: ratio {r if r is None else round(r, 3)}, core "
                   f"{c if c is None else round(c, 3)}, couple at the points {f(row['couple_N_m'][0])} "
                   f"{f(row['couple_N_m'][1])} N/m (from the start, 3 ms: {f(row['initial_couple_N_m'][0])} "
-                  f"{f(row['initial_couple_N_m'][1])}), f_N {row['f_N_mean_N_m']:.0f} N/m, entry force "
+                  f"{f(row['initial_couple_N_m'][1])}), f_N {row['f_N_mean_N_m']:.0f} N/m, std at 30-150 deg "
+                  f"{_parts(row['scatter_parts_N_m'])}{_line(row)}, entry force "
                   f"{row['entry_force_N']:.1f} N (elastica {row['elastica_entry_force_N']:.1f}); {_mm(row)}; {row['wall_s']} s",
                   flush=True)
     return append_rows(a.json, rows)

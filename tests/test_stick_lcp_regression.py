@@ -26,19 +26,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _lcp_util import engine_and_oracle_at, saved_state, stage_lcp
 
 from beltdrive.engine import build
-from beltdrive.engine.belt import gather_elements
-from beltdrive.engine.constants import CHECK_TOL, LCP_REGULARISATION, STATUS_OK
-from beltdrive.engine.contact import contact_kinematics
-from beltdrive.engine.lcp.assemble import full_scaled, lcp_assemble
+from beltdrive.engine.constants import CHECK_TOL, LCP_REGULARISATION, LEMKE_SOLVED
 from beltdrive.engine.lcp.lemke import lemke as engine_lemke
+from beltdrive.engine.lcp.lemke import spread_covering
 from beltdrive.engine.lcp.solve import lemke_regularised
-from beltdrive.engine.rhs import kinematics, smooth_forces
 from beltdrive.model import parse_drive
-from beltdrive.oracle.contact import ContactModel
 from beltdrive.oracle.lcp import check_solution, lemke
-from beltdrive.oracle.system import compile_drive
 from beltdrive.simulation import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,18 +54,7 @@ def _soft_drive(**contact):
 
 @pytest.fixture(scope="module")
 def state():
-    f = np.load(STATE)
-    return float(f["t"]), np.array(f["y"])
-
-
-def _lcp(eng, t, y):
-    model = eng.model
-    E, Ed, qb, bs = kinematics(model, t, y)
-    h_belt, h_b = smooth_forces(model, E, Ed, qb, bs)
-    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
-    sets_, prob = lcp_assemble(kin, gather_elements(h_belt, model.belt.conn), h_b, model.contact, model.pulleys,
-                               model.bodies, bs, eng.data.copy())
-    return kin, sets_, prob, full_scaled(prob.Am, prob.dsc, prob.ks)
+    return saved_state(STATE)
 
 
 def test_full_stick_lcp_is_singular_and_the_regularised_solve_solves_it(state):
@@ -78,7 +63,7 @@ def test_full_stick_lcp_is_singular_and_the_regularised_solve_solves_it(state):
     solution of the exact LCP."""
     t, y = state
     eng = build(_soft_drive(lcp_solver="lemke"))
-    kin, sets_, prob, As = _lcp(eng, t, y)
+    kin, sets_, prob, As = stage_lcp(eng, t, y)
     nN, nH = len(sets_.iN), len(sets_.iH)
     assert len(sets_.iS) == 0 and nN == nH == len(kin.idx) > 30  # every closed point: I_N and I_H
     sv = np.linalg.svd(prob.Am, compute_uv=False)
@@ -102,25 +87,23 @@ def test_full_stick_lcp_is_singular_and_the_regularised_solve_solves_it(state):
     ok, x, yv, calls = lemke_regularised(As, prob.bs, nN + nH, it, CHECK_TOL)
     assert ok and 1 <= calls <= len(LCP_REGULARISATION)
     assert check_solution(As, prob.bs, x, yv, CHECK_TOL)[0]  # the exact LCP, by the oracle's check
+    # why the regularisation comes before the spread covering vector (the solver's last try):
+    # that one solves the exact LCP too, but with a far larger component along the null direction
+    status, xs, ys, _ = engine_lemke(As, prob.bs, spread_covering(n), it, 1e-12, CHECK_TOL)
+    assert status == LEMKE_SOLVED and check_solution(As, prob.bs, xs, ys, CHECK_TOL)[0]
+    null = np.linalg.svd(prob.Am)[2][-1]
+    nr = nN + nH
+    assert abs(null @ xs[:nr]) > 10.0 * abs(null @ x[:nr])
 
 
 def test_engine_and_oracle_solve_the_full_stick_state_alike(state):
     """The engine (Lemke only, no warm start) and the oracle both take the regularised path at the
     saved state and give the same accelerations."""
     t, y = state
-    drive = _soft_drive(lcp_solver="lemke")
-    eng = build(drive)
-    ev = eng.evaluate(t, y)
-    assert ev.status == STATUS_OK
-    c = eng.contact_counters()
+    c, c_ref, diff = engine_and_oracle_at(_soft_drive(lcp_solver="lemke"), t, y)
     assert c["lcp_regularised"] == 1 and c["lcp_failures"] == 0
-    ref = compile_drive(drive, reduction="nodal", contact=False)
-    ref.contact = ContactModel(ref, method="compliance")
-    dy_ref = ref.rhs(t, y)
-    assert ref.contact.counters["lcp_regularised"] == 1
-    nq = eng.nq
-    acc, acc_ref = ev.dy[nq:], dy_ref[nq:]
-    assert np.abs(acc - acc_ref).max() < 1e-9 * np.abs(acc_ref).max()
+    assert c_ref["lcp_regularised"] == 1
+    assert diff < 1e-9
 
 
 def test_soft_penalty_drive_runs_through_the_full_stick_start():

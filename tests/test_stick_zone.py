@@ -20,7 +20,7 @@ import pytest
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.simulation import simulate
 from beltdrive.model import parse_drive
-from beltdrive.report import contact_force_samples, slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
+from beltdrive.report import contact_force_samples, friction_scatter_parts, slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
 
 OMEGA = 60.0  # rad/s
 R = 0.08  # m
@@ -269,6 +269,26 @@ def test_point_means_find_the_couple_of_an_element():
     assert sc["point_f_T_mean_N_m"] == pytest.approx([-200.0, 250.0], abs=5.0)
     # results whose points are not the drive's: no means
     assert stick_friction_scatter(ds.isel(cp=slice(0, 79)), 0, (0.0, 0.3))["point_f_T_mean_N_m"] is None
+
+
+def test_scatter_parts_split_couple_frozen_and_time():
+    """:func:`friction_scatter_parts` on synthetic samples built from a couple (-200 / +250 N/m
+    at the places 1/4 and 3/4), a value frozen per point (std 80 N/m) and noise in time (std 10
+    N/m): each part is found, and the squares of the parts add up to the total's."""
+    rng = np.random.default_rng(5)
+    n_t, n_el = 400, 200
+    xi = np.tile([0.25, 0.75], n_el)
+    frozen = rng.normal(0.0, 80.0, xi.size)
+    frozen -= np.where(xi == 0.25, frozen[xi == 0.25].mean(), frozen[xi == 0.75].mean())  # zero mean per place
+    fT = np.where(xi == 0.25, -200.0, 250.0)[None, :] + frozen[None, :] + rng.normal(0.0, 10.0, (n_t, xi.size))
+    take = np.ones(fT.shape, dtype=bool)
+    take[:, :10] = False  # points outside the zone do not count
+    p = friction_scatter_parts(fT, take, xi, [0.25, 0.75])
+    assert p["by_place"] == pytest.approx(225.0, rel=0.01)
+    assert p["per_point"] == pytest.approx(np.std(frozen[10:]), rel=0.01)
+    assert p["in_time"] == pytest.approx(10.0, rel=0.02)
+    assert p["total"] ** 2 == pytest.approx(p["by_place"] ** 2 + p["per_point"] ** 2 + p["in_time"] ** 2, rel=1e-9)
+    assert friction_scatter_parts(fT, np.zeros_like(take), xi, [0.25, 0.75])["total"] is None
 
 
 def test_slip_onsets_trace_the_rise_before_each_onset():

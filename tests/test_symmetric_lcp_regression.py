@@ -22,19 +22,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _lcp_util import engine_and_oracle_at, saved_state, stage_lcp
 
 from beltdrive.engine import build
-from beltdrive.engine.belt import gather_elements
 from beltdrive.engine.constants import CHECK_TOL, LEMKE_MAX_ITERATIONS, LEMKE_SOLVED, STATUS_OK
-from beltdrive.engine.contact import contact_kinematics
-from beltdrive.engine.lcp.assemble import full_scaled, lcp_assemble
 from beltdrive.engine.lcp.lemke import lemke as engine_lemke
 from beltdrive.engine.lcp.lemke import spread_covering
-from beltdrive.engine.rhs import kinematics, smooth_forces
 from beltdrive.model import parse_drive
-from beltdrive.oracle.contact import ContactModel
 from beltdrive.oracle.lcp import check_solution, lemke
-from beltdrive.oracle.system import compile_drive
 
 STATE = Path(__file__).with_name("data") / "symmetric_ties_state.npz"
 OMEGA, R = 60.0, 0.08
@@ -59,18 +54,7 @@ def _drive(lcp_solver: str = "lemke"):
 
 @pytest.fixture(scope="module")
 def state():
-    f = np.load(STATE)
-    return float(f["t"]), np.array(f["y"])
-
-
-def _lcp(eng, t, y):
-    model = eng.model
-    E, Ed, qb, bs = kinematics(model, t, y)
-    h_belt, h_b = smooth_forces(model, E, Ed, qb, bs)
-    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
-    sets_, prob = lcp_assemble(kin, gather_elements(h_belt, model.belt.conn), h_b, model.contact, model.pulleys,
-                               model.bodies, bs, eng.data.copy())
-    return kin, sets_, prob, full_scaled(prob.Am, prob.dsc, prob.ks)
+    return saved_state(STATE)
 
 
 def test_spread_covering_has_no_two_equal_entries():
@@ -86,7 +70,7 @@ def test_lemke_gets_through_the_ties_of_a_symmetric_drive(state):
     engine and in the oracle, to the same solution."""
     t, y = state
     eng = build(_drive())
-    kin, sets_, prob, As = _lcp(eng, t, y)
+    kin, sets_, prob, As = stage_lcp(eng, t, y)
     bs = prob.bs
     n = bs.size
     assert n == 244
@@ -114,18 +98,9 @@ def test_engine_and_oracle_take_the_third_covering_vector_alike(state):
     between them) at the saved state, and give the same accelerations; the warm-start engine solves
     it too."""
     t, y = state
-    drive = _drive()
-    eng = build(drive)
-    ev = eng.evaluate(t, y)
-    assert ev.status == STATUS_OK
-    c = eng.contact_counters()
+    c, c_ref, diff = engine_and_oracle_at(_drive(), t, y)
     assert c["lcp_retries"] == 2 and c["lcp_failures"] == 0 and c["lcp_regularised"] == 0
-    ref = compile_drive(drive, reduction="nodal", contact=False)
-    ref.contact = ContactModel(ref, method="compliance")
-    dy_ref = ref.rhs(t, y)
-    assert ref.contact.counters["lcp_retries"] == 2
-    nq = eng.nq
-    acc, acc_ref = ev.dy[nq:], dy_ref[nq:]
-    assert np.abs(acc - acc_ref).max() < 1e-9 * np.abs(acc_ref).max()
+    assert c_ref["lcp_retries"] == 2
+    assert diff < 1e-9
     warm = build(_drive("warm"))
     assert warm.evaluate(t, y).status == STATUS_OK

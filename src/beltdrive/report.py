@@ -35,7 +35,7 @@ from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "string_modes", "folded_frequency", "folded_string_modes",
+           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "string_modes", "folded_frequency", "folded_string_modes",
            "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
@@ -211,6 +211,28 @@ def _point_means(sel, take: np.ndarray, drive: Drive) -> dict:
         return {}
     means, _ = friction_by_place(sel["f_T_N_m"].values, take, xi, places)
     return {"point_x": places, "point_f_T_mean_N_m": means}
+
+
+def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, places) -> dict:
+    """The standard deviation of the friction ``fT`` (time, cp) [N/m] over the samples ``take``
+    split in three orthogonal parts (their squares add up to the total's): ``by_place``, the
+    mean of each place of ``places`` in the element (the couple of README, *Stick-zone friction
+    (issue 13)*, item 14); ``per_point``, each contact point's mean over its samples less its
+    place's mean (what it froze at its landing, where the belt passes the zone once in the
+    samples); ``in_time``, each sample less its point's mean.  ``xi``: the place of each point
+    (:func:`contact_places`).  Every value is None without samples."""
+    cp = np.broadcast_to(np.arange(fT.shape[1]), fT.shape)[take]
+    v = fT[take]
+    if v.size == 0:
+        return {"total": None, "by_place": None, "per_point": None, "in_time": None}
+    place_mean = np.zeros(fT.shape[1])
+    for x in places:
+        m = take & (xi == x)[None, :]
+        if m.any():
+            place_mean[xi == x] = fT[m].mean()
+    point_mean = np.bincount(cp, weights=v, minlength=fT.shape[1]) / np.maximum(np.bincount(cp, minlength=fT.shape[1]), 1)
+    return {"total": float(np.std(v)), "by_place": float(np.std(place_mean[cp])),
+            "per_point": float(np.std(point_mean[cp] - place_mean[cp])), "in_time": float(np.std(v - point_mean[cp]))}
 
 
 #: spacings before a slip onset at which :func:`slip_onsets` gives r (``r_profile``)
