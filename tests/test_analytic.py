@@ -169,6 +169,32 @@ def test_friction_times_radius_equals_torque(closure):
     assert s.driver_torque_Nm == pytest.approx(40.0 * R / 0.12, rel=1e-12)
 
 
+def test_arc_means_are_the_means_of_the_distributions():
+    """:meth:`PulleyState.arc_means` against the mean of :meth:`PulleyState.evaluate` sampled
+    finely over each arc: arcs inside the stick arc (no friction), across the stick/slip boundary
+    (the friction rises with the arc's share beyond it), inside the slip arc (the cone) and over
+    the wrap's ends (clipped), on both pulleys of an unequal drive."""
+    s = paper(R2=0.12, load_torque=-40.0)
+    for p in s.pulleys.values():
+        b = p.stick_arc_rad
+        a = np.array([0.3, b - 0.2, b - 0.05, b + 0.1, p.wrap_rad - 0.05, -0.05])
+        w = 0.15
+        m = p.arc_means(a, a + w)
+        for i, ai in enumerate(a):
+            lo, hi = max(ai, 0.0), min(ai + w, p.wrap_rad)
+            x = lo + (hi - lo) * (np.arange(20000) + 0.5) / 20000
+            ev = p.evaluate(x)
+            assert m["normal_force_N_m"][i] == pytest.approx(ev["normal_force_N_m"].mean(), rel=1e-6)
+            # the sampled mean of an arc across the jump errs by up to one sample's share of it
+            jump = p.mu * p.S_in_N / p.radius_m
+            assert m["friction_force_N_m"][i] == pytest.approx(ev["friction_force_N_m"].mean(), rel=1e-6,
+                                                               abs=2.0 * jump / x.size)
+        assert m["friction_force_N_m"][0] == 0.0  # inside the stick arc
+        share = (a[2] + w - b) / w  # a third of the arc beyond the boundary
+        assert abs(m["friction_force_N_m"][2]) == pytest.approx(share * p.mu * p.S_in_N / p.radius_m, rel=0.05)
+        assert abs(m["friction_force_N_m"][3]) == pytest.approx(p.mu * m["normal_force_N_m"][3], rel=1e-12)
+
+
 @pytest.mark.parametrize("law", ["ancf", "linear"])
 def test_length_closure_conserves_unstretched_length(law):
     s = paper(closure="length", constitutive=law, R2=0.1, center_distance=0.3)

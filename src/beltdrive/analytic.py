@@ -296,6 +296,29 @@ class PulleyState:
             "belt_speed_m_s": v,
         }
 
+    def arc_means(self, a_rad, b_rad) -> dict[str, np.ndarray]:
+        """The mean normal and friction force per unit length [N/m] over the arcs of wrap
+        ``[a_rad, b_rad]`` (arrays; each clipped to the wrap, a < b): what a contact point that
+        stands for that arc of belt carries in creep theory (README, *Stick-zone friction
+        (issue 13)*, item 16).  Exact: p = S/R, with S constant on the stick arc and
+        S_in exp(sigma mu (phi - phi_s)) on the slip arc, and f = -sigma mu p there.
+        Keys: normal_force_N_m, friction_force_N_m (NaN for an arc off the wrap)."""
+        a = np.clip(np.asarray(a_rad, dtype=float), 0.0, self.wrap_rad)
+        b = np.clip(np.asarray(b_rad, dtype=float), 0.0, self.wrap_rad)
+        width = b - a
+        sigma = 0.0 if self.S_out_N == self.S_in_N else math.copysign(1.0, self.S_out_N - self.S_in_N)
+        phi_s = self.stick_arc_rad
+        stick = np.clip(np.minimum(b, phi_s) - a, 0.0, None)
+        lo = np.maximum(a, phi_s) - phi_s
+        hi = np.maximum(b, phi_s) - phi_s
+        k = sigma * self.mu
+        slip = (np.exp(k * hi) - np.exp(k * lo)) / k if k != 0.0 else hi - lo  # integral of S / S_in
+        with np.errstate(invalid="ignore", divide="ignore"):
+            p = self.S_in_N / self.radius_m * (stick + slip) / width
+            f = -sigma * self.mu * self.S_in_N / self.radius_m * slip / width
+        return {"normal_force_N_m": np.where(width > 0, p, np.nan),
+                "friction_force_N_m": np.where(width > 0, f, np.nan)}
+
     def grid(self, n: int = 721) -> dict[str, np.ndarray]:
         """:meth:`evaluate` on ``n`` equidistant angles plus the stick/slip
         boundary twice (stick value, then slip value), so that the jump of the

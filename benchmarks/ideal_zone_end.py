@@ -1,0 +1,138 @@
+"""The issue-13 scatter ratio of an ideal point contact: creep theory lumped at the contact points.
+
+Issue 13 asks for a stick-zone friction scatter ratio of at most 0.05 at 32 and 40 elements.  The
+ratio (``beltdrive.report.stick_friction_scatter``) counts the sticking samples from 30 deg of
+wrap to the first 5 deg bin where fewer than 90 % of the samples stick.  A contact point stands
+for the belt of its tributary arc (one point spacing, L/2 with two points per element).  Where
+that arc holds the stick/slip boundary, a point that carries exactly the friction of its arc
+carries the slip zone's friction on the part of the arc beyond the boundary: its friction rises
+from 0 to mu f_N while its centre moves one spacing, and it sticks until the whole arc slides.
+This script measures the ratio of that ideal model on the report's own bins, with nothing but
+the discretisation:
+
+* the creep-theory distributions of the drive (:func:`beltdrive.analytic.steady_state_from_drive`,
+  the length closure), on each pulley;
+* contact points one spacing apart (the belt's unstretched length over ``elements``, over the
+  number of ``contact.points``, stretched as the arriving belt, as a wrap angle on the pulley),
+  their phase swept uniformly over one spacing (``--phases`` samples);
+* each point's f_N and f_T the mean of the distributions over its tributary arc
+  (:meth:`beltdrive.analytic.PulleyState.arc_means`, exact); it sticks while
+  |f_T| < ``release`` mu f_N (1: exact Coulomb friction holds the point to its cone; Moreau-Jean's
+  step lets the last point go at about 0.66, README item 9);
+* the report's ratio on those samples, on the report's bins and on bins shifted by 1-4 deg
+  (``bin_offset_deg``, README item 11).
+
+    PYTHONPATH=src python benchmarks/ideal_zone_end.py [DRIVE.toml] [--elements 32,40,60,80,120]
+        [--release 1.0,0.66] [--set KEY=VALUE ...] [--json FILE]
+
+The unequal-radii drive of the README's issue-13 tables: ``--set pulleys.driver.radius_m=0.06
+--set pulleys.driven.radius_m=0.1 --set 'pulleys.driven.center_m=[0.3, 0.0]' --set
+pulleys.driver.drive.profile.value=80.0 --set pulleys.driven.drive.profile.value=-50.0``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fine_record import append_rows, drive_with  # noqa: E402
+
+from beltdrive.analytic import steady_state_from_drive  # noqa: E402
+from beltdrive.engine.constants import SET_SLIDING, SET_STICKING  # noqa: E402
+from beltdrive.report import stick_friction_scatter  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+def lumped_samples(pulley, spacing_rad: float, release: float, phases: int, element_m: float,
+                   elements: int) -> xr.Dataset:
+    """Contact samples of the ideal point contact on one pulley (:class:`~beltdrive.analytic.PulleyState`
+    ``pulley``): points ``spacing_rad`` apart, at ``phases`` phases over one spacing (one sample
+    time each), f_N and f_T the means of creep theory over each point's tributary arc, sticking
+    while |f_T| < ``release`` mu f_N (sliding else); points off the wrap are on no pulley.  The
+    belt points ``bp_x_m`` (one per element, ``element_m`` apart) let the report find the
+    spacing for its core ratio."""
+    wrap = pulley.wrap_rad
+    n_pts = int(np.ceil(wrap / spacing_rad)) + 1
+    phase = np.arange(phases) / phases * spacing_rad
+    phi = phase[:, None] + spacing_rad * np.arange(n_pts)[None, :]  # (time, cp) centres
+    m = pulley.arc_means(phi - 0.5 * spacing_rad, phi + 0.5 * spacing_rad)
+    fN, fT = m["normal_force_N_m"], m["friction_force_N_m"]
+    on = (phi >= 0.0) & (phi <= wrap)
+    stick = np.abs(fT) < release * pulley.mu * fN * (1.0 - 1e-9)
+    return xr.Dataset({
+        "contact_pulley": (("time", "cp"), np.where(on, 0, -1)),
+        "contact_wrap_angle_rad": (("time", "cp"), phi),
+        "contact_set": (("time", "cp"), np.where(stick, SET_STICKING, SET_SLIDING)),
+        "f_N_N_m": (("time", "cp"), fN),
+        "f_T_N_m": (("time", "cp"), fT),
+        "gT_dot_m_s": (("time", "cp"), np.zeros(phi.shape)),
+        "bp_x_m": (("bp",), np.arange(elements) * element_m),
+    }, coords={"time": np.arange(phases, dtype=float)})
+
+
+def rows_for(path: str, settings: list[str], elements: int, release: float, phases: int,
+             offsets=(0.0, 1.0, 2.0, 3.0, 4.0)) -> list[dict]:
+    """One row per pulley of the drive file ``path`` with each ``KEY=VALUE`` of ``settings`` set,
+    at ``elements``: the ratio and core ratio on the report's bins, and the range of the ratio on
+    5 deg bins at the offsets ``offsets`` [deg]."""
+    drive = drive_with(Path(path), [*settings, f"belt.elements={elements}"])
+    ss = steady_state_from_drive(drive)
+    length = drive.belt.natural_length_m or ss.natural_length_m
+    rows = []
+    for k, p in enumerate(ss.pulleys.values()):
+        if drive.pulleys[k].name != p.name:
+            raise SystemExit("the analytic pulleys are not in the drive's order")
+        stretch = float(p.evaluate(np.array([0.0]))["stretch"][0])  # of the arriving belt
+        spacing = length / elements / len(drive.contact.points) * stretch / p.radius_m
+        ds = lumped_samples(p, spacing, release, phases, length / elements, elements)
+        window = (0.0, float(phases))
+        sc = stick_friction_scatter(ds, 0, window, drive=_one_pulley(drive, k))
+        shifted = [stick_friction_scatter(ds, 0, window, bin_deg=5.0, bin_offset_deg=o)["ratio"] for o in offsets]
+        rows.append({"kind": "ideal_point_contact", "drive": drive.name, "set": settings, "pulley": p.name,
+                     "elements": elements,
+                     "release": release, "spacing_deg": float(np.degrees(spacing)),
+                     "stick_arc_deg": float(np.degrees(p.stick_arc_rad)), "zone_deg": sc["zone_deg"],
+                     "ratio": sc["ratio"], "core_ratio": sc["core_ratio"],
+                     "ratio_over_bin_offsets": [offsets[0], offsets[-1]], "ratio_min": min(shifted),
+                     "ratio_max": max(shifted)})
+    return rows
+
+
+def _summary(r: dict) -> str:
+    core = r["core_ratio"] if r["core_ratio"] is None else round(r["core_ratio"], 3)
+    return (f"{r['pulley']:8s} {r['elements']:4d} el, release {r['release']:.2f}: spacing {r['spacing_deg']:5.2f} "
+            f"deg, zone {r['zone_deg'][0]:.0f}-{r['zone_deg'][1]:.0f} deg (stick arc {r['stick_arc_deg']:.1f}), ratio "
+            f"{r['ratio']:.3f} (5 deg bins shifted 0-4 deg: {r['ratio_min']:.3f}-{r['ratio_max']:.3f}), core {core}")
+
+
+def _one_pulley(drive, k: int):
+    """``drive`` with pulley ``k`` first (the samples are on pulley index 0)."""
+    pulleys = [drive.pulleys[k]] + [p for i, p in enumerate(drive.pulleys) if i != k]
+    return drive.model_copy(update={"pulleys": pulleys})
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("drive", nargs="?", default=str(ROOT / "examples" / "cepon2009_steady.toml"))
+    ap.add_argument("--elements", default="32,40,60,80,120")
+    ap.add_argument("--release", default="1.0,0.66", help="fractions of mu f_N at which a point lets go")
+    ap.add_argument("--phases", type=int, default=400)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="change one key of the drive (dotted path, TOML value, as beltdrive sweep --set)")
+    ap.add_argument("--json", type=Path, default=None)
+    a = ap.parse_args(argv)
+    rows = []
+    for rel in (float(v) for v in a.release.split(",")):
+        for n in (int(v) for v in a.elements.split(",")):
+            new = rows_for(a.drive, a.set, n, rel, a.phases)
+            rows += new
+            print("\n".join(_summary(r) for r in new), flush=True)
+    return append_rows(a.json, rows)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
