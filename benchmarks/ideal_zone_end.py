@@ -8,7 +8,8 @@ that arc holds the stick/slip boundary, a point that carries exactly the frictio
 carries the slip zone's friction on the part of the arc beyond the boundary: its friction rises
 from 0 to mu f_N while its centre moves one spacing, and it sticks until the whole arc slides.
 This script measures the ratio of that ideal model on the report's own bins, with nothing but
-the discretisation:
+the discretisation (:func:`beltdrive.report.ideal_stick_friction_scatter`, which ``beltdrive
+report`` prints beside a run's ratio):
 
 * the creep-theory distributions of the drive (:func:`beltdrive.analytic.steady_state_from_drive`,
   the length closure), on each pulley;
@@ -36,42 +37,12 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-import xarray as xr
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fine_record import append_rows, drive_with  # noqa: E402
 
-from beltdrive.analytic import steady_state_from_drive  # noqa: E402
-from beltdrive.engine.constants import SET_SLIDING, SET_STICKING  # noqa: E402
-from beltdrive.report import stick_friction_scatter  # noqa: E402
+from beltdrive.report import ideal_stick_friction_scatter  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-def lumped_samples(pulley, spacing_rad: float, release: float, phases: int, element_m: float,
-                   elements: int) -> xr.Dataset:
-    """Contact samples of the ideal point contact on one pulley (:class:`~beltdrive.analytic.PulleyState`
-    ``pulley``): points ``spacing_rad`` apart, at ``phases`` phases over one spacing (one sample
-    time each), f_N and f_T the means of creep theory over each point's tributary arc, sticking
-    while |f_T| < ``release`` mu f_N (sliding else); points off the wrap are on no pulley.  The
-    belt points ``bp_x_m`` (one per element, ``element_m`` apart) let the report find the
-    spacing for its core ratio."""
-    wrap = pulley.wrap_rad
-    n_pts = int(np.ceil(wrap / spacing_rad)) + 1
-    phase = np.arange(phases) / phases * spacing_rad
-    phi = phase[:, None] + spacing_rad * np.arange(n_pts)[None, :]  # (time, cp) centres
-    m = pulley.arc_means(phi - 0.5 * spacing_rad, phi + 0.5 * spacing_rad)
-    fN, fT = m["normal_force_N_m"], m["friction_force_N_m"]
-    on = (phi >= 0.0) & (phi <= wrap)
-    stick = np.abs(fT) < release * pulley.mu * fN * (1.0 - 1e-9)
-    return xr.Dataset({
-        "contact_pulley": (("time", "cp"), np.where(on, 0, -1)),
-        "contact_wrap_angle_rad": (("time", "cp"), phi),
-        "contact_set": (("time", "cp"), np.where(stick, SET_STICKING, SET_SLIDING)),
-        "f_N_N_m": (("time", "cp"), fN),
-        "f_T_N_m": (("time", "cp"), fT),
-        "gT_dot_m_s": (("time", "cp"), np.zeros(phi.shape)),
-        "bp_x_m": (("bp",), np.arange(elements) * element_m),
-    }, coords={"time": np.arange(phases, dtype=float)})
 
 
 def rows_for(path: str, settings: list[str], elements: int, release: float, phases: int,
@@ -80,25 +51,18 @@ def rows_for(path: str, settings: list[str], elements: int, release: float, phas
     at ``elements``: the ratio and core ratio on the report's bins, and the range of the ratio on
     5 deg bins at the offsets ``offsets`` [deg]."""
     drive = drive_with(Path(path), [*settings, f"belt.elements={elements}"])
-    ss = steady_state_from_drive(drive)
-    length = drive.belt.natural_length_m or ss.natural_length_m
+    base = ideal_stick_friction_scatter(drive, release, phases)
+    if base is None:
+        raise SystemExit(f"{path}: creep theory has no steady state for this drive")
+    shifted = [ideal_stick_friction_scatter(drive, release, phases, bin_deg=5.0, bin_offset_deg=o) for o in offsets]
     rows = []
-    for k, p in enumerate(ss.pulleys.values()):
-        if drive.pulleys[k].name != p.name:
-            raise SystemExit("the analytic pulleys are not in the drive's order")
-        stretch = float(p.evaluate(np.array([0.0]))["stretch"][0])  # of the arriving belt
-        spacing = length / elements / len(drive.contact.points) * stretch / p.radius_m
-        ds = lumped_samples(p, spacing, release, phases, length / elements, elements)
-        window = (0.0, float(phases))
-        sc = stick_friction_scatter(ds, 0, window, drive=_one_pulley(drive, k))
-        shifted = [stick_friction_scatter(ds, 0, window, bin_deg=5.0, bin_offset_deg=o)["ratio"] for o in offsets]
-        rows.append({"kind": "ideal_point_contact", "drive": drive.name, "set": settings, "pulley": p.name,
-                     "elements": elements,
-                     "release": release, "spacing_deg": float(np.degrees(spacing)),
-                     "stick_arc_deg": float(np.degrees(p.stick_arc_rad)), "zone_deg": sc["zone_deg"],
-                     "ratio": sc["ratio"], "core_ratio": sc["core_ratio"],
-                     "ratio_over_bin_offsets": [offsets[0], offsets[-1]], "ratio_min": min(shifted),
-                     "ratio_max": max(shifted)})
+    for name, sc in base.items():
+        ratios = [sh[name]["ratio"] for sh in shifted]
+        rows.append({"kind": "ideal_point_contact", "drive": drive.name, "set": settings, "pulley": name,
+                     "elements": elements, "release": release, "spacing_deg": sc["spacing_deg"],
+                     "stick_arc_deg": sc["stick_arc_deg"], "zone_deg": sc["zone_deg"], "ratio": sc["ratio"],
+                     "core_ratio": sc["core_ratio"], "ratio_over_bin_offsets": [offsets[0], offsets[-1]],
+                     "ratio_min": min(ratios), "ratio_max": max(ratios)})
     return rows
 
 
@@ -107,12 +71,6 @@ def _summary(r: dict) -> str:
     return (f"{r['pulley']:8s} {r['elements']:4d} el, release {r['release']:.2f}: spacing {r['spacing_deg']:5.2f} "
             f"deg, zone {r['zone_deg'][0]:.0f}-{r['zone_deg'][1]:.0f} deg (stick arc {r['stick_arc_deg']:.1f}), ratio "
             f"{r['ratio']:.3f} (5 deg bins shifted 0-4 deg: {r['ratio_min']:.3f}-{r['ratio_max']:.3f}), core {core}")
-
-
-def _one_pulley(drive, k: int):
-    """``drive`` with pulley ``k`` first (the samples are on pulley index 0)."""
-    pulleys = [drive.pulleys[k]] + [p for i, p in enumerate(drive.pulleys) if i != k]
-    return drive.model_copy(update={"pulleys": pulleys})
 
 
 def main(argv=None) -> int:

@@ -20,7 +20,7 @@ import pytest
 from beltdrive.engine.constants import SET_STICKING
 from beltdrive.simulation import simulate
 from beltdrive.model import parse_drive
-from beltdrive.report import contact_force_samples, friction_scatter_parts, slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
+from beltdrive.report import contact_force_samples, friction_scatter_parts, ideal_stick_friction_scatter, slip_onsets, span_tension_lines, span_transverse_lines, stick_friction_scatter
 
 OMEGA = 60.0  # rad/s
 R = 0.08  # m
@@ -289,6 +289,57 @@ def test_scatter_parts_split_couple_frozen_and_time():
     assert p["in_time"] == pytest.approx(10.0, rel=0.02)
     assert p["total"] ** 2 == pytest.approx(p["by_place"] ** 2 + p["per_point"] ** 2 + p["in_time"] ** 2, rel=1e-9)
     assert friction_scatter_parts(fT, np.zeros_like(take), xi, [0.25, 0.75])["total"] is None
+
+
+def _paper_drive(elements: int, **solver):
+    import tomllib
+    from pathlib import Path
+
+    data = tomllib.loads((Path(__file__).resolve().parents[1] / "examples" / "cepon2009_steady.toml").read_text())
+    data["belt"]["elements"] = elements
+    data["solver"].update(solver)
+    if solver:
+        data["output"] = {"window_s": [0.5 * solver["t_end_s"], solver["t_end_s"]]}
+    return parse_drive(data, name="paper")
+
+
+def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
+    """The issue's measure on an ideal point contact (creep theory's forces lumped exactly at the
+    contact points, :func:`ideal_stick_friction_scatter`; README, issue 13, item 16): its core
+    zone carries no friction, but the last sticking point's rise to mu f_N over one spacing keeps
+    the ratio above 0.05 at 32 and 40 elements on the paper's drive, more with exact Coulomb
+    release than when the point lets go at 0.66 mu f_N, and shorter spacings lower it; creep
+    theory has no steady state for two speed-driven pulleys: None."""
+    at = {n: ideal_stick_friction_scatter(_paper_drive(n)) for n in (32, 40)}
+    for n, ideal in at.items():
+        assert set(ideal) == {"driver", "driven"}
+        for sc in ideal.values():
+            assert sc["core_ratio"] < 0.005
+            assert sc["ratio"] > 0.05
+            assert sc["stick_arc_deg"] == pytest.approx(104.2, abs=0.1)
+    assert at[32]["driver"]["spacing_deg"] == pytest.approx(11.47, abs=0.01)  # L/2 on R, stretched
+    assert at[32]["driver"]["ratio"] > 0.1 > at[40]["driver"]["ratio"]
+    early = ideal_stick_friction_scatter(_paper_drive(32), release=0.66)
+    assert early["driver"]["ratio"] < 0.6 * at[32]["driver"]["ratio"]
+    assert ideal_stick_friction_scatter(_drive()) is None
+
+
+def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys):
+    """``beltdrive report`` of a short run of the paper's drive prints the ideal point contact's
+    ratio on the run's mesh under each pulley's stick-zone friction."""
+    from beltdrive.cli import main
+    from beltdrive.toml_writer import drive_toml
+
+    path = tmp_path / "paper.toml"
+    path.write_text(drive_toml(_paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["report", str(tmp_path / "out")]) == 0
+    text = capsys.readouterr().out
+    ideal = ideal_stick_friction_scatter(_paper_drive(20))
+    for name in ("driver", "driven"):
+        assert f"ideal point contact on this mesh (creep theory's forces at the contact points): ratio " \
+               f"{ideal[name]['ratio']:.4g}" in text
 
 
 def test_slip_onsets_trace_the_rise_before_each_onset():

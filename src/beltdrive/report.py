@@ -28,14 +28,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .engine.constants import SET_STICKING
+from .engine.constants import SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .model import Drive, parse_drive
 from .profiles import final_value
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "string_modes", "folded_frequency", "folded_string_modes",
+           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "ideal_contact_samples",
+           "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
            "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
@@ -233,6 +234,73 @@ def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, pla
     point_mean = np.bincount(cp, weights=v, minlength=fT.shape[1]) / np.maximum(np.bincount(cp, minlength=fT.shape[1]), 1)
     return {"total": float(np.std(v)), "by_place": float(np.std(place_mean[cp])),
             "per_point": float(np.std(point_mean[cp] - place_mean[cp])), "in_time": float(np.std(v - point_mean[cp]))}
+
+
+def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phases: int = 400,
+                          element_m: float | None = None, elements: int | None = None):
+    """Contact samples, in the layout of ``results.nc``, of an ideal point contact on one pulley:
+    creep theory (:class:`beltdrive.analytic.PulleyState` ``pulley``) lumped at contact points
+    ``spacing_rad`` apart, each carrying the exact mean of the theory's f_N and f_T over its
+    tributary arc of one spacing (:meth:`~beltdrive.analytic.PulleyState.arc_means`), at
+    ``phases`` phases over one spacing (one sample time each; the points on pulley index 0, those
+    off the wrap on none).  A point sticks while |f_T| < ``release`` mu f_N (1: exact Coulomb
+    friction holds it to the cone, until all of its arc slides).  ``element_m`` and ``elements``
+    add the belt points that :func:`stick_friction_scatter` needs for its core ratio.  README,
+    *Stick-zone friction (issue 13)*, item 16."""
+    import xarray as xr
+
+    wrap = pulley.wrap_rad
+    n_pts = int(np.ceil(wrap / spacing_rad)) + 1
+    phi = (np.arange(phases) / phases * spacing_rad)[:, None] + spacing_rad * np.arange(n_pts)[None, :]
+    m = pulley.arc_means(phi - 0.5 * spacing_rad, phi + 0.5 * spacing_rad)
+    fN, fT = m["normal_force_N_m"], m["friction_force_N_m"]
+    on = (phi >= 0.0) & (phi <= wrap)
+    stick = np.abs(fT) < release * pulley.mu * fN * (1.0 - 1e-9)
+    data = {
+        "contact_pulley": (("time", "cp"), np.where(on, 0, -1)),
+        "contact_wrap_angle_rad": (("time", "cp"), phi),
+        "contact_set": (("time", "cp"), np.where(stick, SET_STICKING, SET_SLIDING)),
+        "f_N_N_m": (("time", "cp"), fN),
+        "f_T_N_m": (("time", "cp"), fT),
+        "gT_dot_m_s": (("time", "cp"), np.zeros(phi.shape)),
+    }
+    if element_m is not None and elements:
+        data["bp_x_m"] = (("bp",), np.arange(elements) * element_m)
+    return xr.Dataset(data, coords={"time": np.arange(phases, dtype=float)})
+
+
+def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int = 400,
+                                 **kwargs) -> dict[str, dict] | None:
+    """:func:`stick_friction_scatter` (``kwargs``: its bin options) of the ideal point contact of
+    :func:`ideal_contact_samples` on each pulley of ``drive``, with the drive's mesh: points
+    ``contact.points`` apart in their elements (the belt's natural length over ``belt.elements``),
+    stretched as the arriving belt.  What the issue-13 measure gives when the contact carries
+    creep theory's forces exactly, so that only the discretisation of the stick/slip boundary is
+    left (README, issue 13, item 16).  Keyed by pulley name; each also with ``spacing_deg`` and
+    ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has
+    no steady state for (not an open two-pulley drive with one speed and one torque, or gross
+    slip)."""
+    from .analytic import AnalyticError, steady_state_from_drive
+
+    try:
+        ss = steady_state_from_drive(drive)
+    except (AnalyticError, KeyError, ValueError):
+        return None
+    length = drive.belt.natural_length_m or ss.natural_length_m
+    n = drive.belt.elements
+    pts = np.sort(np.mod(np.asarray(drive.contact.points, dtype=float), 1.0))
+    gap = float(np.max(np.diff(np.r_[pts, pts[0] + 1.0])))
+    out = {}
+    for k, p in enumerate(drive.pulleys):
+        ps = ss.pulleys[p.name]
+        stretch = float(ps.evaluate(np.array([0.0]))["stretch"][0])
+        spacing = gap * length / n * stretch / ps.radius_m
+        ds = ideal_contact_samples(ps, spacing, release, phases, length / n, n)
+        first = drive.model_copy(update={"pulleys": [p] + [q for i, q in enumerate(drive.pulleys) if i != k]})
+        sc = stick_friction_scatter(ds, 0, (0.0, float(phases)), drive=first, **kwargs)
+        sc.update({"spacing_deg": float(np.degrees(spacing)), "stick_arc_deg": float(np.degrees(ps.stick_arc_rad))})
+        out[p.name] = sc
+    return out
 
 
 #: spacings before a slip onset at which :func:`slip_onsets` gives r (``r_profile``)
@@ -608,6 +676,11 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name] = stick_friction_scatter(ds, k, window)
         # the same on 1 deg bins: how much of the stick->slip rise the report's bins keep (item 11)
         scatter[name]["ratio_1deg_bins"] = stick_friction_scatter(ds, k, window, bin_deg=1.0)["ratio"]
+    # the same measure of an ideal point contact on this mesh: the floor the discretisation of the
+    # stick/slip boundary leaves (item 16); only where creep theory has the drive's steady state
+    ideal = ideal_stick_friction_scatter(drive) if "driver" in rep else None
+    for name in names:
+        scatter[name]["ideal_ratio"] = ideal[name]["ratio"] if ideal else None
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
     rep["contact_force_samples"] = contact_force_samples(ds, drive)
@@ -688,6 +761,10 @@ def format_report(rep: dict) -> str:
                              f"the zone keeps)")
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
+        if sc.get("ideal_ratio") is not None:
+            lines.append(f"    an ideal point contact on this mesh (creep theory's forces at the contact points): "
+                         f"ratio {sc['ideal_ratio']:.4g} (the stick->slip boundary's discretisation; README, "
+                         f"issue 13, item 16)")
     for sv in rep.get("span_vibration", []):
         top = ", ".join(f"{fr:.4g} Hz {a:.3g} N" for fr, a in sv["lines"]) or "-"
         lines.append(f"  span {sv['from'] + ' -> ' + sv['to']:<24} tension std {sv['std_N']:.3g} N, strongest line "
