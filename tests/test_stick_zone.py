@@ -338,7 +338,7 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
     text = capsys.readouterr().out
     ideal = ideal_stick_friction_scatter(_paper_drive(20))
     for name in ("driver", "driven"):
-        assert f"ideal point contact on this mesh (creep theory's forces at the contact points): ratio " \
+        assert f"ideal point contact on this mesh (creep theory's steady forces at the contact points): ratio " \
                f"{ideal[name]['ratio']:.4g}" in text
 
 

@@ -762,7 +762,7 @@ def format_report(rep: dict) -> str:
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
         if sc.get("ideal_ratio") is not None:
-            lines.append(f"    an ideal point contact on this mesh (creep theory's forces at the contact points): "
+            lines.append(f"    an ideal point contact on this mesh (creep theory's steady forces at the contact points): "
                          f"ratio {sc['ideal_ratio']:.4g} (the stick->slip boundary's discretisation; README, "
                          f"issue 13, item 16)")
     for sv in rep.get("span_vibration", []):
