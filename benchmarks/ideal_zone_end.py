@@ -21,10 +21,13 @@ report`` prints beside a run's ratio):
   |f_T| < ``release`` mu f_N (1: exact Coulomb friction holds the point to its cone; Moreau-Jean's
   step lets the last point go at about 0.66, README item 9);
 * the report's ratio on those samples, on the report's bins and on bins shifted by 1-4 deg
-  (``bin_offset_deg``, README item 11).
+  (``bin_offset_deg``, README item 11);
+* with ``--average-s``, the samples as the means of each point's forces over that time before
+  the sample (Moreau-Jean's interval means: 1e-3 s in the paper's example), its set that at
+  the sample.
 
     PYTHONPATH=src python benchmarks/ideal_zone_end.py [DRIVE.toml] [--elements 32,40,60,80,120]
-        [--release 1.0,0.66] [--set KEY=VALUE ...] [--json FILE]
+        [--release 1.0,0.66] [--average-s 1e-3] [--set KEY=VALUE ...] [--json FILE]
 
 The unequal-radii drive of the README's issue-13 tables: ``--set pulleys.driver.radius_m=0.06
 --set pulleys.driven.radius_m=0.1 --set 'pulleys.driven.center_m=[0.3, 0.0]' --set
@@ -45,21 +48,23 @@ from beltdrive.report import ideal_stick_friction_scatter  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def rows_for(path: str, settings: list[str], elements: int, release: float, phases: int,
+def rows_for(path: str, settings: list[str], elements: int, release: float, phases: int, average_s: float = 0.0,
              offsets=(0.0, 1.0, 2.0, 3.0, 4.0)) -> list[dict]:
     """One row per pulley of the drive file ``path`` with each ``KEY=VALUE`` of ``settings`` set,
     at ``elements``: the ratio and core ratio on the report's bins, and the range of the ratio on
     5 deg bins at the offsets ``offsets`` [deg]."""
     drive = drive_with(Path(path), [*settings, f"belt.elements={elements}"])
-    base = ideal_stick_friction_scatter(drive, release, phases)
+    base = ideal_stick_friction_scatter(drive, release, phases, average_s)
     if base is None:
         raise SystemExit(f"{path}: creep theory has no steady state for this drive")
-    shifted = [ideal_stick_friction_scatter(drive, release, phases, bin_deg=5.0, bin_offset_deg=o) for o in offsets]
+    shifted = [ideal_stick_friction_scatter(drive, release, phases, average_s, bin_deg=5.0, bin_offset_deg=o)
+               for o in offsets]
     rows = []
     for name, sc in base.items():
         ratios = [sh[name]["ratio"] for sh in shifted]
         rows.append({"kind": "ideal_point_contact", "drive": drive.name, "set": settings, "pulley": name,
-                     "elements": elements, "release": release, "spacing_deg": sc["spacing_deg"],
+                     "elements": elements, "release": release, "average_s": average_s,
+                     "spacing_deg": sc["spacing_deg"],
                      "stick_arc_deg": sc["stick_arc_deg"], "zone_deg": sc["zone_deg"], "ratio": sc["ratio"],
                      "core_ratio": sc["core_ratio"], "ratio_over_bin_offsets": [offsets[0], offsets[-1]],
                      "ratio_min": min(ratios), "ratio_max": max(ratios)})
@@ -68,7 +73,8 @@ def rows_for(path: str, settings: list[str], elements: int, release: float, phas
 
 def _summary(r: dict) -> str:
     core = r["core_ratio"] if r["core_ratio"] is None else round(r["core_ratio"], 3)
-    return (f"{r['pulley']:8s} {r['elements']:4d} el, release {r['release']:.2f}: spacing {r['spacing_deg']:5.2f} "
+    return (f"{r['pulley']:8s} {r['elements']:4d} el, release {r['release']:.2f}, means over {r['average_s']:g} s: "
+            f"spacing {r['spacing_deg']:5.2f} "
             f"deg, zone {r['zone_deg'][0]:.0f}-{r['zone_deg'][1]:.0f} deg (stick arc {r['stick_arc_deg']:.1f}), ratio "
             f"{r['ratio']:.3f} (5 deg bins shifted 0-4 deg: {r['ratio_min']:.3f}-{r['ratio_max']:.3f}), core {core}")
 
@@ -79,6 +85,8 @@ def main(argv=None) -> int:
     ap.add_argument("--elements", default="32,40,60,80,120")
     ap.add_argument("--release", default="1.0,0.66", help="fractions of mu f_N at which a point lets go")
     ap.add_argument("--phases", type=int, default=400)
+    ap.add_argument("--average-s", type=float, default=0.0,
+                    help="samples as the means over this time (Moreau-Jean's interval means) [s]")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="change one key of the drive (dotted path, TOML value, as beltdrive sweep --set)")
     ap.add_argument("--json", type=Path, default=None)
@@ -86,7 +94,7 @@ def main(argv=None) -> int:
     rows = []
     for rel in (float(v) for v in a.release.split(",")):
         for n in (int(v) for v in a.elements.split(",")):
-            new = rows_for(a.drive, a.set, n, rel, a.phases)
+            new = rows_for(a.drive, a.set, n, rel, a.phases, a.average_s)
             rows += new
             print("\n".join(_summary(r) for r in new), flush=True)
     return append_rows(a.json, rows)

@@ -308,8 +308,9 @@ def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
     contact points, :func:`ideal_stick_friction_scatter`; README, issue 13, item 16): its core
     zone carries no friction, but the last sticking point's rise to mu f_N over one spacing keeps
     the ratio above 0.05 at 32 and 40 elements on the paper's drive, more with exact Coulomb
-    release than when the point lets go at 0.66 mu f_N, and shorter spacings lower it; creep
-    theory has no steady state for two speed-driven pulleys: None."""
+    release than when the point lets go at 0.66 mu f_N, and shorter spacings lower it; means over
+    a 1 ms output interval bring it under 0.05 at 40 elements; creep theory has no steady state
+    for two speed-driven pulleys: None."""
     at = {n: ideal_stick_friction_scatter(_paper_drive(n)) for n in (32, 40)}
     for n, ideal in at.items():
         assert set(ideal) == {"driver", "driven"}
@@ -321,6 +322,12 @@ def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
     assert at[32]["driver"]["ratio"] > 0.1 > at[40]["driver"]["ratio"]
     early = ideal_stick_friction_scatter(_paper_drive(32), release=0.66)
     assert early["driver"]["ratio"] < 0.6 * at[32]["driver"]["ratio"]
+    # samples that hold the mean over a 1 ms output interval smear the rise back along the wrap
+    # (Moreau-Jean's interval means): less of it is left in the zone
+    means = ideal_stick_friction_scatter(_paper_drive(40), average_s=1e-3)
+    for name in ("driver", "driven"):
+        assert means[name]["ratio"] < 0.05 < at[40][name]["ratio"]
+        assert means[name]["core_ratio"] < 0.005
     assert ideal_stick_friction_scatter(_drive()) is None
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -237,7 +238,7 @@ def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, pla
 
 
 def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phases: int = 400,
-                          element_m: float | None = None, elements: int | None = None):
+                          element_m: float | None = None, elements: int | None = None, average_rad: float = 0.0):
     """Contact samples, in the layout of ``results.nc``, of an ideal point contact on one pulley:
     creep theory (:class:`beltdrive.analytic.PulleyState` ``pulley``) lumped at contact points
     ``spacing_rad`` apart, each carrying the exact mean of the theory's f_N and f_T over its
@@ -245,8 +246,11 @@ def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phas
     ``phases`` phases over one spacing (one sample time each; the points on pulley index 0, those
     off the wrap on none).  A point sticks while |f_T| < ``release`` mu f_N (1: exact Coulomb
     friction holds it to the cone, until all of its arc slides).  ``element_m`` and ``elements``
-    add the belt points that :func:`stick_friction_scatter` needs for its core ratio.  README,
-    *Stick-zone friction (issue 13)*, item 16."""
+    add the belt points that :func:`stick_friction_scatter` needs for its core ratio.
+    ``average_rad`` > 0: each sample's forces are their mean over the last ``average_rad`` of
+    wrap the point travelled (Moreau-Jean's interval means, ``average_rad`` the wrap angle of one
+    output interval), its set that at the sample.  README, *Stick-zone friction (issue 13)*,
+    item 16."""
     import xarray as xr
 
     wrap = pulley.wrap_rad
@@ -256,6 +260,13 @@ def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phas
     fN, fT = m["normal_force_N_m"], m["friction_force_N_m"]
     on = (phi >= 0.0) & (phi <= wrap)
     stick = np.abs(fT) < release * pulley.mu * fN * (1.0 - 1e-9)
+    if average_rad > 0.0:
+        back = average_rad * (np.arange(32) + 0.5) / 32  # the positions the point passed
+        at = [pulley.arc_means(phi - d - 0.5 * spacing_rad, phi - d + 0.5 * spacing_rad) for d in back]
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # points before the wrap: no mean
+            fN = np.nanmean([a["normal_force_N_m"] for a in at], axis=0)
+            fT = np.nanmean([a["friction_force_N_m"] for a in at], axis=0)
     data = {
         "contact_pulley": (("time", "cp"), np.where(on, 0, -1)),
         "contact_wrap_angle_rad": (("time", "cp"), phi),
@@ -269,14 +280,16 @@ def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phas
     return xr.Dataset(data, coords={"time": np.arange(phases, dtype=float)})
 
 
-def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int = 400,
+def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int = 400, average_s: float = 0.0,
                                  **kwargs) -> dict[str, dict] | None:
     """:func:`stick_friction_scatter` (``kwargs``: its bin options) of the ideal point contact of
     :func:`ideal_contact_samples` on each pulley of ``drive``, with the drive's mesh: points
     ``contact.points`` apart in their elements (the belt's natural length over ``belt.elements``),
     stretched as the arriving belt.  What the issue-13 measure gives when the contact carries
     creep theory's forces exactly, so that only the discretisation of the stick/slip boundary is
-    left (README, issue 13, item 16).  Keyed by pulley name; each also with ``spacing_deg`` and
+    left (README, issue 13, item 16); ``average_s`` > 0: the samples are the means over that
+    time at the pulley's steady speed (:func:`ideal_contact_samples`).  Keyed by pulley name;
+    each also with ``spacing_deg`` and
     ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has
     no steady state for (not an open two-pulley drive with one speed and one torque, or gross
     slip)."""
@@ -295,7 +308,7 @@ def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int
         ps = ss.pulleys[p.name]
         stretch = float(ps.evaluate(np.array([0.0]))["stretch"][0])
         spacing = gap * length / n * stretch / ps.radius_m
-        ds = ideal_contact_samples(ps, spacing, release, phases, length / n, n)
+        ds = ideal_contact_samples(ps, spacing, release, phases, length / n, n, abs(ps.omega_rad_s) * average_s)
         first = drive.model_copy(update={"pulleys": [p] + [q for i, q in enumerate(drive.pulleys) if i != k]})
         sc = stick_friction_scatter(ds, 0, (0.0, float(phases)), drive=first, **kwargs)
         sc.update({"spacing_deg": float(np.degrees(spacing)), "stick_arc_deg": float(np.degrees(ps.stick_arc_rad))})
