@@ -28,6 +28,9 @@ report`` prints beside a run's ratio):
 
     PYTHONPATH=src python benchmarks/ideal_zone_end.py [DRIVE.toml] [--elements 32,40,60,80,120]
         [--release 1.0,0.66] [--average-s 1e-3] [--set KEY=VALUE ...] [--json FILE]
+    PYTHONPATH=src python benchmarks/ideal_zone_end.py --compare RUN_DIR [--release 1.0] [--average-s ...]
+
+``--compare``: a finished run against the ideal contact on its mesh, along the wrap (:func:`compare`).
 
 The unequal-radii drive of the README's issue-13 tables: ``--set pulleys.driver.radius_m=0.06
 --set pulleys.driven.radius_m=0.1 --set 'pulleys.driven.center_m=[0.3, 0.0]' --set
@@ -40,10 +43,14 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fine_record import append_rows, drive_with  # noqa: E402
 
-from beltdrive.report import ideal_stick_friction_scatter  # noqa: E402
+from beltdrive.engine.constants import SET_STICKING  # noqa: E402
+from beltdrive.model import parse_drive  # noqa: E402
+from beltdrive.report import ideal_contact_of, ideal_stick_friction_scatter  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -71,6 +78,67 @@ def rows_for(path: str, settings: list[str], elements: int, release: float, phas
     return rows
 
 
+def along_wrap(ds, pulley_index: int, window, mu: float, edges_deg: np.ndarray) -> dict:
+    """Per angular bin of ``edges_deg``: the fraction of the samples of pulley ``pulley_index``
+    over ``window`` that stick, and the friction utilisation |mean f_T| / (mu mean f_N) of all of
+    them (``stick_fraction``, ``utilisation``; NaN in an empty bin)."""
+    sel = ds.sel(time=slice(*window))
+    on = sel["contact_pulley"].values == pulley_index
+    ang = np.degrees(sel["contact_wrap_angle_rad"].values[on])
+    st = sel["contact_set"].values[on] == SET_STICKING
+    fT, fN = sel["f_T_N_m"].values[on], sel["f_N_N_m"].values[on]
+    k = np.digitize(ang, edges_deg) - 1
+    frac, util = [], []
+    for i in range(len(edges_deg) - 1):
+        m = k == i
+        frac.append(float(st[m].mean()) if m.any() else np.nan)
+        util.append(float(abs(fT[m].mean()) / (mu * fN[m].mean())) if m.any() else np.nan)
+    return {"stick_fraction": np.array(frac), "utilisation": np.array(util)}
+
+
+def compare(run_dir: Path, release: float, phases: int, average_s: float, width_deg: float = 1.0) -> list[dict]:
+    """The run in ``run_dir`` (``beltdrive run`` output) against the ideal point contact on its
+    mesh, along the wrap of each pulley: per ``width_deg`` bin from 60 deg to 15 deg beyond the
+    analytic stick arc, the sticking fraction and the friction utilisation of both, over the
+    run's summary window; printed, and one row per pulley with the RMS differences."""
+    import json
+
+    import xarray as xr
+
+    summary = json.loads((run_dir / "summary.json").read_text())
+    window = tuple(summary["window_s"])
+    with xr.open_dataset(run_dir / "results.nc") as f:
+        ds = f.load()
+    drive = parse_drive(json.loads(ds.attrs["drive_json"]))
+    ideal = ideal_contact_of(drive, release, phases, average_s)
+    if ideal is None:
+        raise SystemExit(f"{run_dir}: creep theory has no steady state for this drive")
+    rows = []
+    for k, p in enumerate(drive.pulleys):
+        i = ideal[p.name]
+        edges = np.arange(60.0, i["stick_arc_deg"] + 15.0 + 1e-9, width_deg)
+        run = along_wrap(ds, k, window, p.mu_sliding, edges)
+        ref = along_wrap(i["samples"], 0, (0.0, float(phases)), p.mu_sliding, edges)
+        print(f"{p.name}: {drive.belt.elements} elements, spacing {i['spacing_deg']:.2f} deg, stick arc "
+              f"{i['stick_arc_deg']:.1f} deg; per {width_deg:g} deg bin: sticking fraction run / ideal, "
+              f"utilisation |f_T| / (mu f_N) run / ideal")
+        for a, fr, fi, ur, ui in zip(edges[:-1], run["stick_fraction"], ref["stick_fraction"], run["utilisation"],
+                                     ref["utilisation"]):
+            if a >= i["stick_arc_deg"] - 3 * i["spacing_deg"]:
+                print(f"  {a:6.1f} deg  {fr:5.2f} / {fi:5.2f}   {ur:5.2f} / {ui:5.2f}")
+        ok = np.isfinite(run["utilisation"]) & np.isfinite(ref["utilisation"])
+        rows.append({"kind": "along_wrap", "run": str(run_dir), "drive": drive.name, "pulley": p.name,
+                     "elements": drive.belt.elements, "release": release, "average_s": average_s,
+                     "bin_deg": width_deg, "edges_deg": edges.tolist(),
+                     "stick_fraction_run": run["stick_fraction"].tolist(),
+                     "stick_fraction_ideal": ref["stick_fraction"].tolist(),
+                     "utilisation_run": run["utilisation"].tolist(), "utilisation_ideal": ref["utilisation"].tolist(),
+                     "utilisation_rms_difference": float(np.sqrt(np.mean((run["utilisation"][ok]
+                                                                         - ref["utilisation"][ok]) ** 2)))})
+        print(f"  RMS difference of the utilisation over {int(ok.sum())} bins: {rows[-1]['utilisation_rms_difference']:.3f}")
+    return rows
+
+
 def _summary(r: dict) -> str:
     core = r["core_ratio"] if r["core_ratio"] is None else round(r["core_ratio"], 3)
     return (f"{r['pulley']:8s} {r['elements']:4d} el, release {r['release']:.2f}, means over {r['average_s']:g} s: "
@@ -89,8 +157,16 @@ def main(argv=None) -> int:
                     help="samples as the means over this time (Moreau-Jean's interval means) [s]")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="change one key of the drive (dotted path, TOML value, as beltdrive sweep --set)")
+    ap.add_argument("--compare", type=Path, metavar="RUN_DIR", default=None,
+                    help="a run's output: its sticking fraction and friction utilisation along the wrap against "
+                         "the ideal contact's on its mesh (the drive is the run's; --elements is not used)")
     ap.add_argument("--json", type=Path, default=None)
     a = ap.parse_args(argv)
+    if a.compare is not None:
+        rows = []
+        for rel in (float(v) for v in a.release.split(",")):
+            rows += compare(a.compare, rel, a.phases, a.average_s)
+        return append_rows(a.json, rows)
     rows = []
     for rel in (float(v) for v in a.release.split(",")):
         for n in (int(v) for v in a.elements.split(",")):

@@ -37,7 +37,7 @@ from .profiles import final_value
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
            "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "ideal_contact_samples",
-           "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
+           "ideal_contact_of", "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
            "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
@@ -280,18 +280,15 @@ def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phas
     return xr.Dataset(data, coords={"time": np.arange(phases, dtype=float)})
 
 
-def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int = 400, average_s: float = 0.0,
-                                 **kwargs) -> dict[str, dict] | None:
-    """:func:`stick_friction_scatter` (``kwargs``: its bin options) of the ideal point contact of
-    :func:`ideal_contact_samples` on each pulley of ``drive``, with the drive's mesh: points
-    ``contact.points`` apart in their elements (the belt's natural length over ``belt.elements``),
-    stretched as the arriving belt.  What the issue-13 measure gives when the contact carries
-    creep theory's forces exactly, so that only the discretisation of the stick/slip boundary is
-    left (README, issue 13, item 16); ``average_s`` > 0: the samples are the means over that
-    time at the pulley's steady speed (:func:`ideal_contact_samples`).  Keyed by pulley name;
-    each also with ``spacing_deg`` and
-    ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has
-    no steady state for (not an open two-pulley drive with one speed and one torque, or gross
+def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
+                     average_s: float = 0.0) -> dict[str, dict] | None:
+    """The ideal point contact of :func:`ideal_contact_samples` on each pulley of ``drive``, with
+    the drive's mesh: points ``contact.points`` apart in their elements (the belt's natural length
+    over ``belt.elements``), stretched as the arriving belt; ``average_s`` > 0: the samples are the
+    means over that time at the pulley's steady speed.  Keyed by pulley name: ``samples`` (the
+    Dataset), ``steady`` (its :class:`~beltdrive.analytic.PulleyState`), ``spacing_deg`` and
+    ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has no
+    steady state for (not an open two-pulley drive with one speed and one torque, or gross
     slip)."""
     from .analytic import AnalyticError, steady_state_from_drive
 
@@ -304,14 +301,32 @@ def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int
     pts = np.sort(np.mod(np.asarray(drive.contact.points, dtype=float), 1.0))
     gap = float(np.max(np.diff(np.r_[pts, pts[0] + 1.0])))
     out = {}
-    for k, p in enumerate(drive.pulleys):
+    for p in drive.pulleys:
         ps = ss.pulleys[p.name]
         stretch = float(ps.evaluate(np.array([0.0]))["stretch"][0])
         spacing = gap * length / n * stretch / ps.radius_m
-        ds = ideal_contact_samples(ps, spacing, release, phases, length / n, n, abs(ps.omega_rad_s) * average_s)
+        out[p.name] = {"samples": ideal_contact_samples(ps, spacing, release, phases, length / n, n,
+                                                        abs(ps.omega_rad_s) * average_s),
+                       "steady": ps, "spacing_deg": float(np.degrees(spacing)),
+                       "stick_arc_deg": float(np.degrees(ps.stick_arc_rad))}
+    return out
+
+
+def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int = 400, average_s: float = 0.0,
+                                 **kwargs) -> dict[str, dict] | None:
+    """:func:`stick_friction_scatter` (``kwargs``: its bin options) of the ideal point contact of
+    :func:`ideal_contact_of` on each pulley of ``drive``: what the issue-13 measure gives when the
+    contact carries creep theory's forces exactly, so that only the discretisation of the
+    stick/slip boundary is left (README, issue 13, item 16).  Keyed by pulley name; each also
+    with ``spacing_deg`` and ``stick_arc_deg``.  None where :func:`ideal_contact_of` is."""
+    ideal = ideal_contact_of(drive, release, phases, average_s)
+    if ideal is None:
+        return None
+    out = {}
+    for k, p in enumerate(drive.pulleys):
         first = drive.model_copy(update={"pulleys": [p] + [q for i, q in enumerate(drive.pulleys) if i != k]})
-        sc = stick_friction_scatter(ds, 0, (0.0, float(phases)), drive=first, **kwargs)
-        sc.update({"spacing_deg": float(np.degrees(spacing)), "stick_arc_deg": float(np.degrees(ps.stick_arc_rad))})
+        sc = stick_friction_scatter(ideal[p.name]["samples"], 0, (0.0, float(phases)), drive=first, **kwargs)
+        sc.update({"spacing_deg": ideal[p.name]["spacing_deg"], "stick_arc_deg": ideal[p.name]["stick_arc_deg"]})
         out[p.name] = sc
     return out
 
