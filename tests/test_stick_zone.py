@@ -331,22 +331,30 @@ def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
     assert ideal_stick_friction_scatter(_drive()) is None
 
 
-def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys):
+@pytest.mark.parametrize("integrator", ["rk4", "moreau_jean"])
+def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys, integrator):
     """``beltdrive report`` of a short run of the paper's drive prints the ideal point contact's
-    ratio on the run's mesh under each pulley's stick-zone friction."""
+    ratio on the run's mesh under each pulley's stick-zone friction, its samples of the run's
+    kind: RK4's forces at the sample, Moreau-Jean's means over the 1 ms output interval."""
     from beltdrive.cli import main
     from beltdrive.toml_writer import drive_toml
 
+    solver = {"t_end_s": 0.02, "output_interval_s": 1e-3}
+    if integrator == "moreau_jean":
+        solver.update({"integrator": integrator, "step_s": 1e-4})
     path = tmp_path / "paper.toml"
-    path.write_text(drive_toml(_paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)))
+    path.write_text(drive_toml(_paper_drive(20, **solver)))
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     capsys.readouterr()
     assert main(["report", str(tmp_path / "out")]) == 0
     text = capsys.readouterr().out
-    ideal = ideal_stick_friction_scatter(_paper_drive(20))
+    average = 1e-3 if integrator == "moreau_jean" else 0.0
+    ideal = ideal_stick_friction_scatter(_paper_drive(20), average_s=average)
+    means = ", its samples means over 1 ms as the run's" if average else ""
     for name in ("driver", "driven"):
-        assert f"ideal point contact on this mesh (creep theory's steady forces at the contact points): ratio " \
-               f"{ideal[name]['ratio']:.4g}" in text
+        assert (f"ideal point contact on this mesh (creep theory's steady forces at the contact points{means}): "
+                f"ratio {ideal[name]['ratio']:.4g}") in text
+    assert ideal["driver"]["ratio"] != ideal_stick_friction_scatter(_paper_drive(20))["driver"]["ratio"] or not average
 
 
 def test_slip_onsets_trace_the_rise_before_each_onset():

@@ -704,14 +704,18 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name] = stick_friction_scatter(ds, k, window)
         # the same on 1 deg bins: how much of the stick->slip rise the report's bins keep (item 11)
         scatter[name]["ratio_1deg_bins"] = stick_friction_scatter(ds, k, window, bin_deg=1.0)["ratio"]
-    # the same measure of an ideal point contact on this mesh: the floor the discretisation of the
-    # stick/slip boundary leaves (item 16); only where creep theory has the drive's steady state
-    ideal = ideal_stick_friction_scatter(drive) if "driver" in rep else None
+    # the same measure of an ideal point contact on this mesh, its samples of the run's kind
+    # (Moreau-Jean's interval means: the mean over the interval): the floor the discretisation of
+    # the stick/slip boundary leaves (item 16); only where creep theory has the drive's steady state
+    cfs = contact_force_samples(ds, drive)
+    average = cfs["interval_s"] if cfs["kind"] == "interval_mean" and cfs["steps"] > 1 else 0.0
+    ideal = ideal_stick_friction_scatter(drive, average_s=average) if "driver" in rep else None
     for name in names:
         scatter[name]["ideal_ratio"] = ideal[name]["ratio"] if ideal else None
+        scatter[name]["ideal_average_s"] = average
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
-    rep["contact_force_samples"] = contact_force_samples(ds, drive)
+    rep["contact_force_samples"] = cfs
     vib = span_tension_lines(ds, window)
     if vib and len(vib) == len(spans):
         rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
@@ -790,9 +794,11 @@ def format_report(rep: dict) -> str:
         else:
             lines.append(f"  stick-zone friction on {name:<22} -")
         if sc.get("ideal_ratio") is not None:
-            lines.append(f"    an ideal point contact on this mesh (creep theory's steady forces at the contact points): "
-                         f"ratio {sc['ideal_ratio']:.4g} (the stick->slip boundary's discretisation; README, "
-                         f"issue 13, item 16)")
+            means = (f", its samples means over {1e3 * sc['ideal_average_s']:.4g} ms as the run's"
+                     if sc.get("ideal_average_s") else "")
+            lines.append(f"    an ideal point contact on this mesh (creep theory's steady forces at the contact points"
+                         f"{means}): ratio {sc['ideal_ratio']:.4g} (the stick->slip boundary's discretisation; "
+                         f"README, issue 13, item 16)")
     for sv in rep.get("span_vibration", []):
         top = ", ".join(f"{fr:.4g} Hz {a:.3g} N" for fr, a in sv["lines"]) or "-"
         lines.append(f"  span {sv['from'] + ' -> ' + sv['to']:<24} tension std {sv['std_N']:.3g} N, strongest line "
