@@ -89,6 +89,8 @@ def test_summary_carries_the_scatter_ratio(run):
     assert run.summary["contact_force_samples"] == {"kind": "at_sample"}  # RK4: the forces at the sample
     means = run.summary["pulleys"]["driver"]["stick_friction_point_means_N_m"]
     assert means == pytest.approx(sc["point_f_T_mean_N_m"], rel=1e-12) and len(means) == 2
+    # no ideal contact for two speed-driven pulleys: creep theory has no steady state for them
+    assert run.summary["pulleys"]["driver"]["stick_friction_scatter_ideal_ratio"] is None
     # beside it, each span's vibration over the window (beltdrive.report.span_tension_lines)
     sv = span_tension_lines(run.dataset(), (0.05, 0.1))
     for sp, ln in zip(run.summary["spans"], sv, strict=True):
@@ -355,6 +357,13 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
         assert (f"ideal point contact on this mesh (creep theory's steady forces at the contact points{means}): "
                 f"ratio {ideal[name]['ratio']:.4g}") in text
     assert ideal["driver"]["ratio"] != ideal_stick_friction_scatter(_paper_drive(20))["driver"]["ratio"] or not average
+    # summary.json carries the same number
+    import json
+
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    for name in ("driver", "driven"):
+        assert summary["pulleys"][name]["stick_friction_scatter_ideal_ratio"] == pytest.approx(ideal[name]["ratio"],
+                                                                                               rel=1e-9)
 
 
 def test_slip_onsets_trace_the_rise_before_each_onset():

@@ -37,7 +37,7 @@ from .profiles import final_value
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
            "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "ideal_contact_samples",
-           "ideal_contact_of", "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
+           "ideal_contact_of", "ideal_average_s", "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
            "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
@@ -310,6 +310,13 @@ def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
                        "steady": ps, "spacing_deg": float(np.degrees(spacing)),
                        "stick_arc_deg": float(np.degrees(ps.stick_arc_rad))}
     return out
+
+
+def ideal_average_s(samples: dict) -> float:
+    """The averaging time [s] of an ideal contact's samples of the kind ``samples``
+    (:func:`contact_force_samples`): the output interval for Moreau-Jean's interval means over
+    more than one step, else 0 (forces at the sample)."""
+    return samples["interval_s"] if samples["kind"] == "interval_mean" and samples["steps"] > 1 else 0.0
 
 
 def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int = 400, average_s: float = 0.0,
@@ -708,7 +715,7 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     # (Moreau-Jean's interval means: the mean over the interval): the floor the discretisation of
     # the stick/slip boundary leaves (item 16); only where creep theory has the drive's steady state
     cfs = contact_force_samples(ds, drive)
-    average = cfs["interval_s"] if cfs["kind"] == "interval_mean" and cfs["steps"] > 1 else 0.0
+    average = ideal_average_s(cfs)
     ideal = ideal_stick_friction_scatter(drive, average_s=average) if "driver" in rep else None
     for name in names:
         scatter[name]["ideal_ratio"] = ideal[name]["ratio"] if ideal else None

@@ -342,21 +342,30 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
     at each place of ``contact.points`` in its element (its ``point_f_T_mean_N_m``); with the
     ``drive``, ``contact_force_samples``: what the sampled contact forces the ratios are
     computed from are (:func:`beltdrive.report.contact_force_samples`: Moreau-Jean's interval
-    means, its last step, or RK4's forces at the sample)."""
-    from .report import contact_force_samples, stick_friction_scatter
+    means, its last step, or RK4's forces at the sample), and
+    ``pulleys.NAME.stick_friction_scatter_ideal_ratio``, the ratio of an ideal point contact on
+    the drive's mesh with samples of that kind (:func:`beltdrive.report.ideal_stick_friction_scatter`:
+    creep theory's steady forces at the contact points, the floor the discretisation of the
+    stick/slip boundary leaves; None where creep theory has no steady state for the drive)."""
+    from .report import contact_force_samples, ideal_average_s, ideal_stick_friction_scatter, stick_friction_scatter
 
     if ds.sizes.get("time", 0) == 0 or "contact_set" not in ds:
         return
     window = tuple(summary["window_s"])
+    ideal = None
+    if drive is not None:
+        cfs = contact_force_samples(ds, drive)
+        summary["contact_force_samples"] = cfs
+        ideal = ideal_stick_friction_scatter(drive, average_s=ideal_average_s(cfs))
     for k, name in enumerate(summary["pulleys"]):
         sc = stick_friction_scatter(ds, k, window, drive=drive)
         summary["pulleys"][name]["stick_friction_scatter_ratio"] = _f(sc["ratio"])
         summary["pulleys"][name]["stick_friction_scatter_core_ratio"] = _f(sc["core_ratio"])
+        summary["pulleys"][name]["stick_friction_scatter_ideal_ratio"] = (
+            _f(ideal[name]["ratio"]) if ideal and name in ideal else None)
         means = sc["point_f_T_mean_N_m"]
         summary["pulleys"][name]["stick_friction_point_means_N_m"] = (
             None if means is None else [_f(v) for v in means])
-    if drive is not None:
-        summary["contact_force_samples"] = contact_force_samples(ds, drive)
 
 
 def add_span_vibration(summary: dict, ds, drive: Drive | None = None, system=None) -> None:
