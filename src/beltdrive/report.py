@@ -283,8 +283,9 @@ def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phas
 def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
                      average_s: float = 0.0) -> dict[str, dict] | None:
     """The ideal point contact of :func:`ideal_contact_samples` on each pulley of ``drive``, with
-    the drive's mesh: points ``contact.points`` apart in their elements (the belt's natural length
-    over ``belt.elements``), stretched as the arriving belt; ``average_s`` > 0: the samples are the
+    the drive's mesh: points one spacing of ``contact.points`` apart (the largest, where they are
+    not evenly spaced; the belt's natural length over ``belt.elements``), stretched as the
+    arriving belt; ``average_s`` > 0: the samples are the
     means over that time at the pulley's steady speed.  Keyed by pulley name: ``samples`` (the
     Dataset), ``steady`` (its :class:`~beltdrive.analytic.PulleyState`), ``spacing_deg`` and
     ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has no
