@@ -26,6 +26,7 @@ import json
 import math
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -33,6 +34,9 @@ from .engine.constants import SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .model import Drive, parse_drive
 from .profiles import final_value
+
+if TYPE_CHECKING:
+    from .analytic import PulleyState
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
@@ -237,7 +241,7 @@ def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, pla
             "per_point": float(np.std(point_mean[cp] - place_mean[cp])), "in_time": float(np.std(v - point_mean[cp]))}
 
 
-def ideal_contact_samples(pulley, spacing_rad: float, release: float = 1.0, phases: int = 400,
+def ideal_contact_samples(pulley: PulleyState, spacing_rad: float, release: float = 1.0, phases: int = 400,
                           element_m: float | None = None, elements: int | None = None, average_rad: float = 0.0):
     """Contact samples, in the layout of ``results.nc``, of an ideal point contact on one pulley:
     creep theory (:class:`beltdrive.analytic.PulleyState` ``pulley``) lumped at contact points
