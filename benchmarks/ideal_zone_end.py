@@ -118,7 +118,7 @@ def compare(run_dir: Path, release: float, phases: int, average_s: float, width_
         i = ideal[p.name]
         edges = np.arange(60.0, i["stick_arc_deg"] + 15.0 + 1e-9, width_deg)
         run = along_wrap(ds, k, window, p.mu_sliding, edges)
-        ref = along_wrap(i["samples"], 0, (0.0, float(phases)), p.mu_sliding, edges)
+        ref = along_wrap(i["samples"], k, (0.0, float(phases)), p.mu_sliding, edges)
         print(f"{p.name}: {drive.belt.elements} elements, spacing {i['spacing_deg']:.2f} deg, stick arc "
               f"{i['stick_arc_deg']:.1f} deg; per {width_deg:g} deg bin: sticking fraction run / ideal, "
               f"utilisation |f_T| / (mu f_N) run / ideal")

@@ -14,6 +14,10 @@ law gives a scatter ratio of 0.20 over 0.03-0.055 s (the new law 0.056), and its
 from rest of the normal forces, frozen into the stick zone as the belt arrives.
 """
 
+import json
+import tomllib
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -294,9 +298,8 @@ def test_scatter_parts_split_couple_frozen_and_time():
 
 
 def _paper_drive(elements: int, **solver):
-    import tomllib
-    from pathlib import Path
-
+    """The paper's example drive at ``elements`` with ``solver`` keys set (and a window over the
+    second half of a shortened run)."""
     data = tomllib.loads((Path(__file__).resolve().parents[1] / "examples" / "cepon2009_steady.toml").read_text())
     data["belt"]["elements"] = elements
     data["solver"].update(solver)
@@ -356,10 +359,9 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
     for name in ("driver", "driven"):
         assert (f"ideal point contact on this mesh (creep theory's steady forces at the contact points{means}): "
                 f"ratio {ideal[name]['ratio']:.4g}") in text
-    assert ideal["driver"]["ratio"] != ideal_stick_friction_scatter(_paper_drive(20))["driver"]["ratio"] or not average
+    if average:  # the interval means change the ideal contact's samples
+        assert ideal["driver"]["ratio"] != ideal_stick_friction_scatter(_paper_drive(20))["driver"]["ratio"]
     # summary.json carries the same number
-    import json
-
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     for name in ("driver", "driven"):
         assert summary["pulleys"][name]["stick_friction_scatter_ideal_ratio"] == pytest.approx(ideal[name]["ratio"],

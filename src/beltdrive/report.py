@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
            "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "ideal_contact_samples",
-           "ideal_contact_of", "ideal_average_s", "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
+           "ideal_contact_of", "ideal_average_s", "largest_point_gap", "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
            "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
@@ -242,13 +242,14 @@ def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, pla
 
 
 def ideal_contact_samples(pulley: PulleyState, spacing_rad: float, release: float = 1.0, phases: int = 400,
-                          element_m: float | None = None, elements: int | None = None, average_rad: float = 0.0):
+                          element_m: float | None = None, elements: int | None = None, average_rad: float = 0.0,
+                          pulley_index: int = 0):
     """Contact samples, in the layout of ``results.nc``, of an ideal point contact on one pulley:
     creep theory (:class:`beltdrive.analytic.PulleyState` ``pulley``) lumped at contact points
     ``spacing_rad`` apart, each carrying the exact mean of the theory's f_N and f_T over its
     tributary arc of one spacing (:meth:`~beltdrive.analytic.PulleyState.arc_means`), at
-    ``phases`` phases over one spacing (one sample time each; the points on pulley index 0, those
-    off the wrap on none).  A point sticks while |f_T| < ``release`` mu f_N (1: exact Coulomb
+    ``phases`` phases over one spacing (one sample time each; the points on ``pulley_index``,
+    those off the wrap on none).  A point sticks while |f_T| < ``release`` mu f_N (1: exact Coulomb
     friction holds it to the cone, until all of its arc slides).  ``element_m`` and ``elements``
     add the belt points that :func:`stick_friction_scatter` needs for its core ratio.
     ``average_rad`` > 0: each sample's forces are their mean over the last ``average_rad`` of
@@ -272,7 +273,7 @@ def ideal_contact_samples(pulley: PulleyState, spacing_rad: float, release: floa
             fN = np.nanmean([a["normal_force_N_m"] for a in at], axis=0)
             fT = np.nanmean([a["friction_force_N_m"] for a in at], axis=0)
     data = {
-        "contact_pulley": (("time", "cp"), np.where(on, 0, -1)),
+        "contact_pulley": (("time", "cp"), np.where(on, pulley_index, -1)),
         "contact_wrap_angle_rad": (("time", "cp"), phi),
         "contact_set": (("time", "cp"), np.where(stick, SET_STICKING, SET_SLIDING)),
         "f_N_N_m": (("time", "cp"), fN),
@@ -303,15 +304,14 @@ def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
         return None
     length = drive.belt.natural_length_m or ss.natural_length_m
     n = drive.belt.elements
-    pts = np.sort(np.mod(np.asarray(drive.contact.points, dtype=float), 1.0))
-    gap = float(np.max(np.diff(np.r_[pts, pts[0] + 1.0])))
+    gap = largest_point_gap(drive)
     out = {}
-    for p in drive.pulleys:
+    for k, p in enumerate(drive.pulleys):
         ps = ss.pulleys[p.name]
         stretch = float(ps.evaluate(np.array([0.0]))["stretch"][0])
         spacing = gap * length / n * stretch / ps.radius_m
         out[p.name] = {"samples": ideal_contact_samples(ps, spacing, release, phases, length / n, n,
-                                                        abs(ps.omega_rad_s) * average_s),
+                                                        abs(ps.omega_rad_s) * average_s, pulley_index=k),
                        "steady": ps, "spacing_deg": float(np.degrees(spacing)),
                        "stick_arc_deg": float(np.degrees(ps.stick_arc_rad))}
     return out
@@ -336,8 +336,7 @@ def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int
         return None
     out = {}
     for k, p in enumerate(drive.pulleys):
-        first = drive.model_copy(update={"pulleys": [p] + [q for i, q in enumerate(drive.pulleys) if i != k]})
-        sc = stick_friction_scatter(ideal[p.name]["samples"], 0, (0.0, float(phases)), drive=first, **kwargs)
+        sc = stick_friction_scatter(ideal[p.name]["samples"], k, (0.0, float(phases)), drive=drive, **kwargs)
         sc.update({"spacing_deg": ideal[p.name]["spacing_deg"], "stick_arc_deg": ideal[p.name]["stick_arc_deg"]})
         out[p.name] = sc
     return out
@@ -441,9 +440,14 @@ def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive: Drive | None = 
     EA = drive.belt.youngs_modulus_Pa * drive.belt.area_m2
     x = np.asarray(ds["bp_x_m"].values, dtype=float)
     L = float(x[1] - x[0]) * x.size / drive.belt.elements  # natural element length (uniform points)
+    return float(np.degrees(largest_point_gap(drive) * L * stretch_from_tension(EA, f_N * R) / R))
+
+
+def largest_point_gap(drive: Drive) -> float:
+    """The largest distance between two neighbouring points of ``contact.points`` along the
+    belt, as a fraction of the element length (1/2 for the paper's 1/4, 3/4)."""
     pts = np.sort(np.mod(np.asarray(drive.contact.points, dtype=float), 1.0))
-    gap = float(np.max(np.diff(np.r_[pts, pts[0] + 1.0]))) if pts.size else 1.0
-    return float(np.degrees(gap * L * stretch_from_tension(EA, f_N * R) / R))
+    return float(np.max(np.diff(np.r_[pts, pts[0] + 1.0]))) if pts.size else 1.0
 
 
 def span_tension_lines(ds, window: tuple[float, float], n_lines: int = 1) -> list[dict]:
