@@ -119,11 +119,12 @@ def prepare(system, announce: bool = True) -> dict:
     return {"compile_time_s": elapsed, "kernels_compiled": _misses() > before}
 
 
-def warm(integrators: tuple[str, ...] = ("rk4", "moreau_jean")) -> float:
+def warm(integrators: tuple[str, ...] = ("rk4", "moreau_jean", "rk4_interval_mean")) -> float:
     """Load or compile the kernels of both integrators once, on the paper's drive with a coarse
     mesh (:data:`beltdrive.reproduce.PAPER_DRIVE` at 8 elements: Numba specialises on types, not
     sizes; in the package, so that this works where it is installed without the repository's
-    examples; the Moreau-Jean one as ``examples/cepon2009_moreau.toml``); returns the time taken [s].
+    examples; the Moreau-Jean one as ``examples/cepon2009_moreau.toml``; ``"rk4_interval_mean"``:
+    RK4 with ``output.contact_forces = "interval_mean"``); returns the time taken [s].
 
     ``make test`` calls this (``python -m beltdrive.kernel_cache``) before it spreads the suite
     over several processes, so that they load the kernels instead of all compiling them at once.
@@ -133,21 +134,19 @@ def warm(integrators: tuple[str, ...] = ("rk4", "moreau_jean")) -> float:
     from .engine.build import build
     from .model import parse_drive
     from .reproduce import PAPER_DRIVE
+    from .simulation import integrated_system
 
     start = time.perf_counter()
     for integrator in integrators:
         data = copy.deepcopy(PAPER_DRIVE)
         data["belt"]["elements"] = 8
-        if integrator != "rk4":  # as examples/cepon2009_moreau.toml
+        if integrator == "moreau_jean":  # as examples/cepon2009_moreau.toml
             data.pop("contact")
             data["solver"].update(integrator=integrator, theta=0.6, step_s=5.0e-5)
+        elif integrator == "rk4_interval_mean":
+            data.setdefault("output", {})["contact_forces"] = "interval_mean"
         drive = parse_drive(data)
-        system = build(drive)
-        if drive.solver.integrator == "moreau_jean":
-            from .engine.moreau_system import with_moreau
-
-            system = with_moreau(system)
-        prepare(system)
+        prepare(integrated_system(drive, build(drive)))
     return time.perf_counter() - start
 
 

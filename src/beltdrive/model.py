@@ -453,10 +453,14 @@ class Output(_Strict):
     chunk_samples: Annotated[int, Field(ge=1)] = 200
     #: wall-clock seconds between two checkpoints (DIR/checkpoint.npz); 0: at every chunk
     checkpoint_interval_s: NonNegFloat = 60.0
-    #: Moreau-Jean: the contact forces a sample records, the mean of the impulses over the output
-    #: interval ("interval_mean") or the impulses of its last step over that step ("last_step");
-    #: the belt torques stay interval means.  RK4's samples hold the forces of the sampled state.
-    contact_forces: Literal["interval_mean", "last_step"] = "interval_mean"
+    #: the contact forces (and hub loads) a sample records: their mean over the output interval
+    #: ("interval_mean"; Moreau-Jean: its impulses summed over the steps / their time; RK4: its
+    #: stages' forces with the method's weights b = 1/6, 1/3, 1/3, 1/6, summed over the steps),
+    #: Moreau-Jean's impulses of its last step over that step ("last_step"), or RK4's forces of
+    #: the sampled state ("at_sample").  Default (None): "interval_mean" for Moreau-Jean,
+    #: "at_sample" for RK4 (:attr:`Drive.contact_force_kind`).  Moreau-Jean's belt torques are
+    #: interval means either way; RK4's are those of the sampled state.
+    contact_forces: Literal["interval_mean", "last_step", "at_sample"] | None = None
 
     @field_validator("window_s")
     @classmethod
@@ -507,7 +511,22 @@ class Drive(_Strict):
             raise ValueError("belt.thickness_m must be smaller than the smallest pulley diameter")
         if self.output.window_s is not None and self.output.window_s[1] > self.solver.t_end_s * (1 + 1e-12):
             raise ValueError("output.window_s ends after solver.t_end_s")
+        kind = self.output.contact_forces
+        if kind == "last_step" and self.solver.integrator != "moreau_jean":
+            raise ValueError('output.contact_forces: "last_step" is for solver.integrator = "moreau_jean" '
+                             '(RK4 records "at_sample" or "interval_mean")')
+        if kind == "at_sample" and self.solver.integrator == "moreau_jean":
+            raise ValueError('output.contact_forces: "at_sample" is for solver.integrator = "rk4" '
+                             '(Moreau-Jean has impulses, no force at an instant: "interval_mean" or "last_step")')
         return self
+
+    @property
+    def contact_force_kind(self) -> str:
+        """What a sample's contact forces are: ``output.contact_forces``, or where it is None
+        ``"interval_mean"`` for Moreau-Jean and ``"at_sample"`` for RK4."""
+        if self.output.contact_forces is not None:
+            return self.output.contact_forces
+        return "interval_mean" if self.solver.integrator == "moreau_jean" else "at_sample"
 
     @property
     def route(self) -> list[Pulley]:

@@ -319,8 +319,8 @@ def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
 
 def ideal_average_s(samples: dict) -> float:
     """The averaging time [s] of an ideal contact's samples of the kind ``samples``
-    (:func:`contact_force_samples`): the output interval for Moreau-Jean's interval means over
-    more than one step, else 0 (forces at the sample)."""
+    (:func:`contact_force_samples`): the output interval for interval means over more than one
+    step, else 0 (forces at the sample)."""
     return samples["interval_s"] if samples["kind"] == "interval_mean" and samples["steps"] > 1 else 0.0
 
 
@@ -625,17 +625,26 @@ def strongest_transverse_line(tr: dict | None):
 
 
 def contact_force_samples(ds, drive: Drive) -> dict:
-    """What a sample's contact forces are: ``{"kind": "interval_mean", "interval_s", "steps"}``
-    for Moreau-Jean, whose samples hold the mean of its impulses over the output interval (the
-    median time between samples, ``steps`` of the integrator), ``{"kind": "last_step",
-    "step_s"}`` where its ``output.contact_forces`` is ``"last_step"``, or ``{"kind":
-    "at_sample"}`` for RK4, whose samples hold the forces of the sampled state.  The stick
+    """What a sample's contact forces are (:attr:`beltdrive.model.Drive.contact_force_kind`):
+    ``{"kind": "interval_mean", "interval_s", "steps"}``, their mean over the output interval
+    (Moreau-Jean's default: its impulses; RK4 with ``output.contact_forces = "interval_mean"``:
+    its weighted stage forces; ``interval_s`` the median time between samples, ``steps`` of the
+    integrator), ``{"kind": "last_step", "step_s"}`` (Moreau-Jean's last step) or ``{"kind":
+    "at_sample"}`` (RK4's default: the forces of the sampled state).  The results file says
+    which (attribute ``contact_force_kind``); a file written before it had the attribute holds
+    RK4's forces at the sample and Moreau-Jean's of its ``output.contact_forces``.  The stick
     zone's last point spacing, where a sticking point's friction rises to mu f_N within a
     fraction of a millisecond, is smoothed by the interval mean (README, *Stick-zone friction
     (issue 13)*, item 13)."""
-    if drive.solver.integrator != "moreau_jean":
+    kind = ds.attrs.get("contact_force_kind")
+    if kind is None:  # a file of before 2026-12-24
+        if drive.solver.integrator != "moreau_jean":
+            kind = "at_sample"
+        else:
+            kind = "last_step" if drive.output.contact_forces == "last_step" else "interval_mean"
+    if kind == "at_sample":
         return {"kind": "at_sample"}
-    if drive.output.contact_forces == "last_step":
+    if kind == "last_step":
         return {"kind": "last_step", "step_s": drive.solver.step_s}
     t = np.asarray(ds["time"].values, dtype=float)
     dt = float(f"{np.median(np.diff(t)):.12g}") if t.size > 1 else drive.solver.output_interval_s  # no round-off digits
@@ -732,6 +741,7 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     rep["zones"] = zones
     rep["stick_friction_scatter"] = scatter
     rep["contact_force_samples"] = cfs
+    rep["integrator"] = drive.solver.integrator
     vib = span_tension_lines(ds, window)
     if vib and len(vib) == len(spans):
         rep["span_vibration"] = [{"from": sp["from"], "to": sp["to"], **ln} for sp, ln in zip(spans, vib)]
@@ -784,9 +794,11 @@ def format_report(rep: dict) -> str:
         lines.append(f"  zones on {name:<35} {txt}")
     cfs = rep.get("contact_force_samples")
     if cfs and cfs["kind"] == "interval_mean" and cfs["steps"] > 1:
+        mj = rep.get("integrator") == "moreau_jean"
+        other = "\"last_step\" records the last step's" if mj else "\"at_sample\" the sampled state's"
         lines.append(f"  contact forces of the samples: means over each {1e3 * cfs['interval_s']:.4g} ms output interval "
-                     f"({cfs['steps']} Moreau-Jean steps), which smooth the stick zone's end (README, issue 13, item 13; "
-                     f"output.contact_forces = \"last_step\" records the last step's)")
+                     f"({cfs['steps']} {'Moreau-Jean' if mj else 'RK4'} steps), which smooth the stick zone's end "
+                     f"(README, issue 13, item 13; output.contact_forces = {other})")
     for name, sc in rep.get("stick_friction_scatter", {}).items():
         if sc["samples"]:
             lines.append(f"  stick-zone friction on {name:<22} {sc['zone_deg'][0]:.0f}-{sc['zone_deg'][1]:.0f} deg: "

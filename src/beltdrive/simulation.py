@@ -57,6 +57,8 @@ def _attrs(drive: Drive, res: IntegrationResult | None) -> dict:
         "Conventions": "CF-1.8",
         "source": "beltdrive",
         "drive_json": drive.model_dump_json(),
+        # what the sampled contact forces are (report.contact_force_samples; absent before 2026-12-24)
+        "contact_force_kind": drive.contact_force_kind,
     }
 
 
@@ -109,12 +111,8 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
     may pass the oracle's :class:`~beltdrive.oracle.system.CompiledSystem` instead, which is
     integrated by the oracle's Python RK4 loop (in memory, no checks or checkpoints).
     """
-    sysm = system if system is not None else build(drive)
+    sysm = integrated_system(drive, system if system is not None else build(drive))
     sol = drive.solver
-    if sol.integrator == "moreau_jean" and hasattr(sysm, "model") and not hasattr(sysm, "stepper"):
-        from .engine.moreau_system import with_moreau
-
-        sysm = with_moreau(sysm)
     t_end = sol.t_end_s if t_end is None else t_end
     step = sol.step_s
     out_dt = sol.output_interval_s if sol.output_interval_s is not None else max(step, t_end / 500.0)
@@ -136,14 +134,38 @@ def simulate(drive: Drive, out_dir: str | Path | None = None, progress: bool | N
         return run.finish(res, compile_info)  # a first signal while finishing changes nothing
 
 
+def integrated_system(drive: Drive, system):
+    """``system`` as its integrator runs it: a compiled system without a stepper of its own
+    becomes a :class:`~beltdrive.engine.moreau_system.MoreauSystem` for ``"moreau_jean"``, and an
+    :class:`~beltdrive.engine.rk4_mean.Rk4MeanSystem` for RK4 with ``output.contact_forces =
+    "interval_mean"``.  The oracle's system (no ``model``) records RK4's forces at the sample
+    only."""
+    if not hasattr(system, "model"):
+        if drive.contact_force_kind != "at_sample":
+            raise ValueError(f"output.contact_forces: the oracle records the forces at the sample, "
+                             f"not {drive.contact_force_kind!r}")
+        return system
+    if hasattr(system, "stepper"):
+        return system
+    if drive.solver.integrator == "moreau_jean":
+        from .engine.moreau_system import with_moreau
+
+        return with_moreau(system)
+    if drive.contact_force_kind == "interval_mean":
+        from .engine.rk4_mean import with_rk4_mean
+
+        return with_rk4_mean(system)
+    return system
+
+
 def stepper_of(drive: Drive, system=None):
     """The compiled stepper of ``solver.integrator``: ``stepper(model, data, y, t0, h, k0, k1) ->
-    (k, y, status)`` (:func:`beltdrive.engine.integrate.rk4_steps` for ``"rk4"``; for
-    ``"moreau_jean"`` the stepper of ``system``, a
-    :class:`~beltdrive.engine.moreau_system.MoreauSystem`, which holds the method's settings)."""
+    (k, y, status)`` (:func:`beltdrive.engine.integrate.rk4_steps` for ``"rk4"``; the stepper
+    of ``system`` where it has one (:func:`integrated_system`): Moreau-Jean's, which holds the
+    method's settings, or RK4's that sums the interval-mean contact forces)."""
     from .engine.integrate import rk4_steps
 
-    if drive.solver.integrator == "moreau_jean":
+    if drive.solver.integrator == "moreau_jean" or (system is not None and hasattr(system, "stepper")):
         return system.stepper
     return {"rk4": rk4_steps}[drive.solver.integrator]
 
@@ -298,14 +320,15 @@ class _Run:
     def _window_dataset(self, summary: dict, whole: bool = False):
         """The samples of the summary's window (``whole``: of the run) as a Dataset (read back from
         results.nc)."""
+        attrs = {"contact_force_kind": self.drive.contact_force_kind}
         if self.rec.sink is None:
-            yield self.rec.memory_dataset()
+            yield self.rec.memory_dataset(attrs)
             return
         import xarray as xr
 
         w0, w1 = summary["window_s"]
         if not self.rec.sink.exists:
-            yield self.rec.memory_dataset()
+            yield self.rec.memory_dataset(attrs)
             return
         with xr.open_dataset(self.rec.sink.path) as ds:  # lazy: only the variables used are read
             yield ds if whole else ds.sel(time=slice(w0 - 1e-12, w1 + 1e-12))

@@ -20,8 +20,8 @@ from .constants import (C_FAILED_SIZE, C_FAILED_STATUS, JIT, LEMKE_STATUS_NAMES,
                         Status)
 from .rhs import rhs
 
-__all__ = ["SaveAt", "IntegrationResult", "SimulationError", "step_count", "rk4_step", "rk4_steps", "integrate",
-           "ProgressBar"]
+__all__ = ["SaveAt", "IntegrationResult", "SimulationError", "step_count", "rk4_step", "rk4_update", "RK4_WEIGHTS",
+           "rk4_steps", "integrate", "ProgressBar"]
 
 
 class SimulationError(RuntimeError):
@@ -92,6 +92,18 @@ def rk4_step(model, data, t, y, h):
     st, d4 = rhs(model, data, t + h, y + h * d3)
     if st != STATUS_OK:
         return st, y
+    return rk4_update(y, h, d1, d2, d3, d4)
+
+
+#: RK4's weights b of its four stages: the new state is y + h sum(b_i d_i) (:func:`rk4_update`);
+#: a stage's force, weighted so, is its share of the step's impulse / h
+RK4_WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
+
+
+@njit(inline="always", **JIT)
+def rk4_update(y, h, d1, d2, d3, d4):
+    """``(status, y + h/6 (d1 + 2 d2 + 2 d3 + d4))`` of the stages' derivatives, summed as
+    ((d1 + 2 d2) + 2 d3) + d4; STATUS_DIVERGED (and y) where the new state is not finite."""
     acc = d1
     acc = acc + 2.0 * d2
     acc = acc + 2.0 * d3

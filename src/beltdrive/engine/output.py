@@ -114,14 +114,18 @@ def record_layout(system: System) -> dict:
 
 
 def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_nodes: bool = True,
-           Q_belt: np.ndarray | None = None, state: tuple | None = None) -> dict:
+           Q_belt: np.ndarray | None = None, state: tuple | None = None,
+           contact_means: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> dict:
     """The recorded quantities at (t, y); ``bp_xi`` the fractions of each element where the axial
     force is recorded.  ``Q_belt``: the belt's generalised force on the body coordinates when the
     integrator has it (Moreau-Jean: the mean of its impulses over the output interval); the state
     is then not evaluated (no contact LCP), and of the contact quantities only the span tensions
     are recorded here (the integrator records its own forces and gaps); ``state``: its
     ``(body, E, E')`` at (t, y) when the caller has them, ``body`` the :func:`body_record` of
-    (t, y, Q_belt)."""
+    (t, y, Q_belt).  ``contact_means``: ``(lambda_N, lambda_T, F)``, the mean normal and
+    tangential forces of every material point (P,) [N] and hub forces (npul, 2) [N] over the
+    output interval (:mod:`~beltdrive.engine.rk4_mean`), recorded instead of the evaluation's for
+    the points closed at (t, y)."""
     y = np.ascontiguousarray(y, dtype=float)
     model = system.model
     p, pd, qb, ub = system.split(y)
@@ -162,7 +166,7 @@ def sample(system: System, t: float, y: np.ndarray, bp_xi: np.ndarray, record_no
                                                     for b in np.flatnonzero(bodies.arm >= 0)])})
     if system.has_contact:
         if ev is not None:
-            rec.update(_contact_record(system, E, Ed, ev, bs.c, system.centres0))
+            rec.update(_contact_record(system, E, Ed, ev, bs.c, system.centres0, contact_means))
         else:
             rec["span_tension_N"] = span_tensions(system, E, Ed, bs.c, system.centres0)
         rec["slip_ratio"] = slip_ratios(system, bs.w)
@@ -180,9 +184,10 @@ def body_record(model, t, qb, ub, Q_belt):
             bearing_torques(model, bs))
 
 
-def _contact_record(system: System, E, Ed, ev, c_now, c_0) -> dict:
+def _contact_record(system: System, E, Ed, ev, c_now, c_0, means=None) -> dict:
     """The contact quantities of the evaluation ``ev``; ``c_now``, ``c_0`` the wheel centres now
-    and in the initial state (np, 2) [m]."""
+    and in the initial state (np, 2) [m]; ``means``: the forces to record instead of the
+    evaluation's (:func:`sample`'s ``contact_means``)."""
     kin = ev.kin
     f = ev.forces
     pts = system.points
@@ -195,8 +200,12 @@ def _contact_record(system: System, E, Ed, ev, c_now, c_0) -> dict:
     lT = np.zeros(P)
     if ev.status == STATUS_OK:
         cset[idx] = f.sets
-        lN[idx] = f.lamN
-        lT[idx] = f.lamT
+        if means is None:
+            lN[idx] = f.lamN
+            lT[idx] = f.lamT
+        else:
+            lN[idx] = means[0][idx]
+            lT[idx] = means[1][idx]
     else:  # the LCP of this state could not be solved: no forces
         lN[idx] = np.nan
         lT[idx] = np.nan
@@ -219,7 +228,7 @@ def _contact_record(system: System, E, Ed, ev, c_now, c_0) -> dict:
         "gT_dot_m_s": gT,
         "gN_m": kin.g_all.copy(),
         "span_tension_N": span_tensions(system, E, Ed, c_now, c_0),
-        **hub_loads(system, kin, lN, lT),
+        **(hub_loads(system, kin, lN, lT) if means is None else hub_record(means[2])),
     }
 
 

@@ -1,0 +1,132 @@
+"""RK4 with ``output.contact_forces = "interval_mean"``: the samples hold the mean of the stages'
+contact forces (RK4's weights) over the output interval, the trajectory is RK4's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from beltdrive.engine.build import build
+from beltdrive.engine.integrate import RK4_WEIGHTS
+from beltdrive.engine.rhs import evaluate
+from beltdrive.model import DriveFileError, load_drive, parse_drive
+from beltdrive.simulation import simulate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+H = 5e-6
+EVERY = 20
+N_STEPS = 120
+
+
+def _drive(forces=None, every=EVERY):
+    d = load_drive(EXAMPLES / "cepon2009_steady.toml")
+    return d.model_copy(update={
+        "belt": d.belt.model_copy(update={"elements": 12}),
+        "solver": d.solver.model_copy(update={"step_s": H, "output_interval_s": every * H}),
+        "output": d.output.model_copy(update={"contact_forces": forces, "window_s": None})})
+
+
+def _run(forces):
+    out = simulate(_drive(forces), progress=False, t_end=N_STEPS * H)
+    assert out.success, out.integration.message
+    rec = out.recorder
+    return out, np.asarray(rec.times), {k: np.stack(rec.data[k]) for k in rec.data if k != "nodes"}
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return _run(None), _run("interval_mean")
+
+
+def test_the_trajectory_is_rk4s_to_the_last_bit(runs):
+    (plain, t0, a), (mean, t1, b) = runs
+    assert type(mean.system).__name__ == "Rk4MeanSystem" and type(plain.system).__name__ == "System"
+    np.testing.assert_array_equal(t0, t1)
+    np.testing.assert_array_equal(plain.integration.y, mean.integration.y)
+    for key in ("theta_rad", "omega_rad_s", "axial_force_N", "contact_set", "contact_pulley", "gN_m",
+                "span_tension_N", "drive_torque_Nm"):
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert plain.summary["contact_force_samples"] == {"kind": "at_sample"}
+    assert mean.summary["contact_force_samples"] == {"kind": "interval_mean", "interval_s": pytest.approx(EVERY * H),
+                                                     "steps": EVERY}
+
+
+def test_a_sample_holds_the_weighted_stage_forces_over_the_interval(runs):
+    """The same steps by hand (the engine's ``evaluate`` at RK4's four stage states, the state
+    advanced in Python): each sample's normal and tangential force of every point closed at
+    the sample, and its hub loads, are sum(b_i h lambda_i) / (EVERY h)."""
+    (_, _, at), (mean, times, rec) = runs
+    d = _drive()
+    sysm = build(d)
+    model, data = sysm.model, sysm.data.copy()
+    y = sysm.y0.copy()
+    P = sysm.points.n
+    npul = len(sysm.names)
+    accN, accT, accF = np.zeros(P), np.zeros(P), np.zeros((npul, 2))
+    j = 1
+    for k in range(N_STEPS):
+        t = k * H
+        stages = ((0.0, None), (0.5, 0), (0.5, 1), (1.0, 2))
+        ds = []
+        for (c, prev), w in zip(stages, RK4_WEIGHTS):
+            ys = y if prev is None else y + c * H * ds[prev]
+            ev = evaluate(model, data, t + c * H, ys)
+            assert ev.status == 0
+            idx = ev.kin.idx
+            accN[idx] += w * H * ev.forces.lamN
+            accT[idx] += w * H * ev.forces.lamT
+            for i, p in enumerate(ev.kin.pulley):
+                accF[p] -= w * H * (ev.kin.m[i] * ev.forces.lamN[i] + ev.kin.t[i] * ev.forces.lamT[i])
+            ds.append(ev.dy)
+        y = y + (H / 6.0) * (((ds[0] + 2.0 * ds[1]) + 2.0 * ds[2]) + ds[3])
+        if (k + 1) % EVERY == 0:
+            assert times[j] == pytest.approx((k + 1) * H, abs=1e-15)
+            on = rec["contact_pulley"][j] >= 0
+            assert on.sum() > 10
+            dt = EVERY * H
+            np.testing.assert_allclose(rec["lambda_N_N"][j][on], accN[on] / dt, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(rec["lambda_T_N"][j][on], accT[on] / dt, rtol=1e-9, atol=1e-9)
+            np.testing.assert_array_equal(rec["lambda_N_N"][j][~on], 0.0)
+            np.testing.assert_allclose(rec["hub_load_x_N"][j], accF[:, 0] / dt, rtol=1e-9)
+            np.testing.assert_allclose(rec["hub_load_y_N"][j], accF[:, 1] / dt, rtol=1e-9)
+            # the forces per unit length over the same point lengths as the sample's own forces
+            with np.errstate(invalid="ignore", divide="ignore"):
+                np.testing.assert_allclose((rec["f_N_N_m"][j] / rec["lambda_N_N"][j])[on],
+                                           (at["f_N_N_m"][j] / at["lambda_N_N"][j])[on], rtol=1e-12)
+            accN[:] = accT[:] = accF[:] = 0.0
+            j += 1
+    assert j == len(times)
+    # the first sample (no time before it) holds the forces of its state
+    np.testing.assert_array_equal(rec["lambda_N_N"][0], at["lambda_N_N"][0])
+    # and the means are not the forces at the sample: the test would not see a stepper that
+    # recorded those
+    assert np.max(np.abs(rec["lambda_N_N"][1:] - at["lambda_N_N"][1:])) > 1e-3 * np.max(at["lambda_N_N"])
+
+
+def test_the_keys_that_do_not_fit_the_integrator_are_refused():
+    d = load_drive(EXAMPLES / "cepon2009_steady.toml").model_dump(mode="json")
+    d["output"]["contact_forces"] = "last_step"
+    with pytest.raises(DriveFileError, match=r"output\.contact_forces: \"last_step\" is for solver\.integrator"):
+        parse_drive(d)
+    d = load_drive(EXAMPLES / "cepon2009_moreau.toml").model_dump(mode="json")
+    d["output"]["contact_forces"] = "at_sample"
+    with pytest.raises(DriveFileError, match=r"output\.contact_forces: \"at_sample\" is for solver\.integrator"):
+        parse_drive(d)
+    assert load_drive(EXAMPLES / "cepon2009_moreau.toml").contact_force_kind == "interval_mean"
+    assert load_drive(EXAMPLES / "cepon2009_steady.toml").contact_force_kind == "at_sample"
+
+
+def test_a_results_file_without_the_attribute_is_read_as_before():
+    """Files written before ``contact_force_kind`` was an attribute: RK4's forces at the sample
+    (their drive_json says "interval_mean", the old default), Moreau-Jean's of its key."""
+    import xarray as xr
+
+    from beltdrive.report import contact_force_samples
+
+    ds = xr.Dataset(coords={"time": np.arange(5) * 1e-3})
+    old = _drive().model_copy(update={"output": _drive().output.model_copy(update={"contact_forces": "interval_mean"})})
+    assert contact_force_samples(ds, old) == {"kind": "at_sample"}
+    ds.attrs["contact_force_kind"] = "interval_mean"
+    assert contact_force_samples(ds, old)["kind"] == "interval_mean"
