@@ -19,9 +19,9 @@ report`` prints beside a run's ratio):
 * each point's f_N and f_T the mean of the distributions over its tributary arc
   (:meth:`beltdrive.analytic.PulleyState.arc_means`, exact); it sticks while
   |f_T| < ``release`` mu f_N (1: exact Coulomb friction holds the point to its cone; Moreau-Jean's
-  step lets the last point go at about 0.66, README item 9);
+  step lets the last point go at about 0.66, docs/stick_zone_friction.md item 9);
 * the report's ratio on those samples, on the report's bins and on bins shifted by 1-4 deg
-  (``bin_offset_deg``, README item 11);
+  (``bin_offset_deg``, docs/stick_zone_friction.md item 11);
 * with ``--average-s``, the samples as the means of each point's forces over that time before
   the sample (Moreau-Jean's interval means: 1e-3 s in the paper's example), its set that at
   the sample.

@@ -1,4 +1,5 @@
-"""The stick-zone scatter of one drive recorded at several output intervals (issue 13, README item 13).
+"""The stick-zone scatter of one drive recorded at several output intervals (issue 13,
+docs/stick_zone_friction.md item 13).
 
 Moreau-Jean's samples hold the mean of its contact impulses over the output interval (README,
 *Moreau-Jean time stepping*, Output); RK4's hold the forces at the sampled state. The stick zone's

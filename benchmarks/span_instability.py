@@ -2,7 +2,7 @@
 
 The spans of the paper's drive ring at about 336 Hz (slack span) and 375 Hz (tight span), their
 first longitudinal modes held at the stick zone they run onto and free at the slip zone they
-leave (README, *Stick-zone friction (issue 13)*, item 6). This script asks whether that ringing
+leave (docs/stick_zone_friction.md, item 6). This script asks whether that ringing
 is an instability of the steady state or a response to the start-up:
 
 1. Moreau-Jean at the example's step (``examples/cepon2009_moreau.toml``, 2.5e-4 s), which

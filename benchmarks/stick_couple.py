@@ -6,8 +6,8 @@ the issue's scatter ratio and the core ratio (:func:`beltdrive.report.stick_fric
 and, over the sticking samples of the core zone, the mean and standard deviation of the friction
 per unit length at each position of ``contact.points`` in its element (``couple_N_m``,
 ``std_N_m``). Two points per element carrying opposite means hold a strain difference between
-the belt inside an element and the belt across a node, frozen where the points landed (README,
-*Stick-zone friction (issue 13)*, item 14; ``benchmarks/free_running_landing.py``). With
+the belt inside an element and the belt across a node, frozen where the points landed (docs/stick_zone_friction.md,
+item 14; ``benchmarks/free_running_landing.py``). With
 Moreau-Jean give ``--set 'output.contact_forces="last_step"'`` for per-step forces.
 
     PYTHONPATH=src python benchmarks/stick_couple.py DRIVE.toml [--set KEY=VALUE ...] \\

@@ -1,4 +1,5 @@
-"""How far before the slip zone the sticking points' friction rises to mu f_N (issue 13, README item 13).
+"""How far before the slip zone the sticking points' friction rises to mu f_N (issue 13,
+docs/stick_zone_friction.md item 13).
 
 A drive is integrated to ``--settle`` [s] without recording, then recorded every ``--sample-s``
 [s] for ``--span`` [s] (:func:`fine_record.fine_window`). On each pulley every slip onset of a

@@ -4,8 +4,9 @@ For each ``beltdrive run`` directory: the stick-zone friction scatter ratio and 
 (driver / driven, :func:`beltdrive.report.stick_friction_scatter`), the driver torque, the
 tension difference, the speed loss against creep kinematics (in percent), the stick/slip
 boundary of each pulley, the largest penetration and the mid-span tension's standard
-deviation of each span, and what the sampled contact forces are (Moreau-Jean's interval means
-or last step, RK4's forces at the sample), from :func:`beltdrive.report.steady_report`; in the JSON rows also the
+deviation of each span, what the sampled contact forces are (interval means, Moreau-Jean's
+last step, RK4's forces at the sample) and the ideal point contact's ratio on the run's mesh with
+samples of that kind, from :func:`beltdrive.report.steady_report`; in the JSON rows also the
 settings the studies change (integrator, elements, step, transverse damping, contact points, edge
 points, radii); runs that did not finish are skipped with a line that says so.
 
@@ -55,6 +56,7 @@ def row(run: Path) -> dict:
     return {"run": str(run), "settings": settings(run),
             "ratio": [sc[n]["ratio"] for n in names],
             "core_ratio": [sc[n].get("core_ratio") for n in names],
+            "ideal_ratio": [sc[n].get("ideal_ratio") for n in names],
             "driver_torque_Nm": r["driver_torque_mean_Nm"],
             "tension_difference_N": r["tension_difference_N"],
             "speed_loss_rad_s": r["speed_loss_rad_s"],
@@ -141,7 +143,8 @@ def main(argv=None) -> int:
               f"{fmt3(x['core_ratio'][1])}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
               f"speed loss {x['speed_loss_rad_s']:.3f} rad/s ({dev:+.1f} % from creep kinematics), slip from "
               f"{x['slip_starts_deg'][0]:.0f} / {x['slip_starts_deg'][1]:.0f} deg, penetration "
-              f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N; forces {forces_text(x)}")
+              f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N; forces {forces_text(x)}; ideal "
+              f"contact {fmt3(x['ideal_ratio'][0])} / {fmt3(x['ideal_ratio'][1])}")
     return write_rows(args.json, rows)
 
 

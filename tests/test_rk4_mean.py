@@ -130,3 +130,13 @@ def test_a_results_file_without_the_attribute_is_read_as_before():
     assert contact_force_samples(ds, old) == {"kind": "at_sample"}
     ds.attrs["contact_force_kind"] = "interval_mean"
     assert contact_force_samples(ds, old)["kind"] == "interval_mean"
+
+
+def test_the_report_says_what_the_samples_are(tmp_path):
+    from beltdrive.report import format_report, steady_report
+
+    out = simulate(_drive("interval_mean"), out_dir=tmp_path, progress=False, t_end=N_STEPS * H)
+    assert out.success, out.integration.message
+    text = format_report(steady_report(tmp_path))
+    assert "means over each 0.1 ms output interval (20 RK4 steps)" in text
+    assert 'output.contact_forces = "at_sample" records the sampled state\'s' in text

@@ -310,7 +310,7 @@ def _paper_drive(elements: int, **solver):
 
 def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
     """The issue's measure on an ideal point contact (creep theory's forces lumped exactly at the
-    contact points, :func:`ideal_stick_friction_scatter`; README, issue 13, item 16): its core
+    contact points, :func:`ideal_stick_friction_scatter`; docs/stick_zone_friction.md, item 16): its core
     zone carries no friction, but the last sticking point's rise to mu f_N over one spacing keeps
     the ratio above 0.05 at 32 and 40 elements on the paper's drive, more with exact Coulomb
     release than when the point lets go at 0.66 mu f_N, and shorter spacings lower it; means over
@@ -462,7 +462,7 @@ def test_free_running_stick_zone_with_moreau_jean_at_80_elements():
                                        "into the stick zone (the x = L/4 and 3L/4 points of each element "
                                        "-750 / +790 N/m at f_N 3.8 kN/m: ratio 0.21 at these 20 elements), made "
                                        "where the points land; ratio 0.037-0.046 at 60-100 elements, "
-                                       "0.08-0.10 at 120-160 (README issue 13, item 14; "
+                                       "0.08-0.10 at 120-160 (docs/stick_zone_friction.md, item 14; "
                                        "benchmarks/free_running_landing.py)")
 def test_stick_zone_of_a_free_running_belt_carries_no_friction_with_moreau_jean():
     """Every integrator must meet the stick-zone target (issue 13); Moreau-Jean does not yet.

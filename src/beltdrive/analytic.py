@@ -299,8 +299,8 @@ class PulleyState:
     def arc_means(self, a_rad, b_rad) -> dict[str, np.ndarray]:
         """The mean normal and friction force per unit length [N/m] over the arcs of wrap
         ``[a_rad, b_rad]`` (arrays; each clipped to the wrap, a < b): what a contact point that
-        stands for that arc of belt carries in creep theory (README, *Stick-zone friction
-        (issue 13)*, item 16).  Exact: p = S/R, with S constant on the stick arc and
+        stands for that arc of belt carries in creep theory (docs/stick_zone_friction.md,
+        item 16).  Exact: p = S/R, with S constant on the stick arc and
         S_in exp(sigma mu (phi - phi_s)) on the slip arc, and f = -sigma mu p there.
         Keys: normal_force_N_m, friction_force_N_m (NaN for an arc off the wrap)."""
         a = np.clip(np.asarray(a_rad, dtype=float), 0.0, self.wrap_rad)

@@ -112,8 +112,8 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     The stick zone runs from ``start_deg`` of wrap to the lower edge of the first angular bin
     of :func:`zones_along_wrap` (beyond ``start_deg``) where fewer than ``min_fraction`` of the
     samples stick; with ``bin_deg`` [deg], of the first bin of that width on the grid through
-    ``bin_offset_deg`` (a diagnostic of how the result depends on the bins: README,
-    *Stick-zone friction (issue 13)*, item 11).  Over the samples of ``window`` whose points stick (``contact_set`` 3) in
+    ``bin_offset_deg`` (a diagnostic of how the result depends on the bins: docs/stick_zone_friction.md,
+    item 11).  Over the samples of ``window`` whose points stick (``contact_set`` 3) in
     that zone: the standard deviation of the friction force per unit length ``f_T``
     (``std_N_m``), the mean normal force per unit length (``f_N_mean_N_m``) and their ratio
     (``ratio``); also the mean, the 5 % and 95 % quantiles of ``f_T`` and the number of samples.
@@ -134,8 +134,8 @@ def stick_friction_scatter(ds, pulley_index: int, window: tuple[float, float],
     place of ``contact.points`` in its element (``point_x`` the places x/L, sorted;
     ``point_f_T_mean_N_m`` the means, None where a place has no sample). Two points per element
     that carry opposite means hold a strain difference between the belt inside an element and
-    the belt across its nodes, frozen where the points landed (README, *Stick-zone friction
-    (issue 13)*, item 14).
+    the belt across its nodes, frozen where the points landed (docs/stick_zone_friction.md,
+    item 14).
     """
     if bin_deg is None:
         z = zones_along_wrap(ds, pulley_index, window)
@@ -222,8 +222,8 @@ def _point_means(sel, take: np.ndarray, drive: Drive) -> dict:
 def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, places) -> dict:
     """The standard deviation of the friction ``fT`` (time, cp) [N/m] over the samples ``take``
     split in three orthogonal parts (their squares add up to the total's): ``by_place``, the
-    mean of each place of ``places`` in the element (the couple of README, *Stick-zone friction
-    (issue 13)*, item 14); ``per_point``, each contact point's mean over its samples less its
+    mean of each place of ``places`` in the element (the couple of docs/stick_zone_friction.md,
+    item 14); ``per_point``, each contact point's mean over its samples less its
     place's mean (what it froze at its landing, where the belt passes the zone once in the
     samples); ``in_time``, each sample less its point's mean.  ``xi``: the place of each point
     (:func:`contact_places`).  Every value is None without samples."""
@@ -254,7 +254,7 @@ def ideal_contact_samples(pulley: PulleyState, spacing_rad: float, release: floa
     add the belt points that :func:`stick_friction_scatter` needs for its core ratio.
     ``average_rad`` > 0: each sample's forces are their mean over the last ``average_rad`` of
     wrap the point travelled (Moreau-Jean's interval means, ``average_rad`` the wrap angle of one
-    output interval), its set that at the sample.  README, *Stick-zone friction (issue 13)*,
+    output interval), its set that at the sample.  docs/stick_zone_friction.md,
     item 16."""
     import xarray as xr
 
@@ -329,7 +329,7 @@ def ideal_stick_friction_scatter(drive: Drive, release: float = 1.0, phases: int
     """:func:`stick_friction_scatter` (``kwargs``: its bin options) of the ideal point contact of
     :func:`ideal_contact_of` on each pulley of ``drive``: what the issue-13 measure gives when the
     contact carries creep theory's forces exactly, so that only the discretisation of the
-    stick/slip boundary is left (README, issue 13, item 16).  Keyed by pulley name; each also
+    stick/slip boundary is left (docs/stick_zone_friction.md, item 16).  Keyed by pulley name; each also
     with ``spacing_deg`` and ``stick_arc_deg``.  None where :func:`ideal_contact_of` is."""
     ideal = ideal_contact_of(drive, release, phases, average_s)
     if ideal is None:
@@ -364,8 +364,8 @@ def slip_onsets(ds, pulley_index: int, friction: float, lo_deg: float = STICK_ZO
     sticking samples.
 
     Where the contact is exact Coulomb friction, a point only starts to slide once its friction
-    reaches mu f_N; the rise takes about one point spacing of travel (README, *Stick-zone
-    friction (issue 13)*, item 13).  The output must be sampled finely against the spacing (the
+    reaches mu f_N; the rise takes about one point spacing of travel (docs/stick_zone_friction.md,
+    item 13).  The output must be sampled finely against the spacing (the
     1 ms of the paper's runs is 3.4 deg of wrap at 60 rad/s): see ``benchmarks/stick_rise.py``.
     Empty lists (and ``point_spacing_deg`` None) where no onset is found.
     """
@@ -461,8 +461,8 @@ def span_tension_lines(ds, window: tuple[float, float], n_lines: int = 1) -> lis
     On the paper's drive the lines are the spans' transverse modes (the slack span's third at
     336 Hz, the tight span's second at 374 Hz with RK4 at 40 elements: the moving string's
     frequencies, independent of the axial stiffness), which move the mid-span axial force at
-    their own frequency; the stick zones keep part of that ringing (README, *Stick-zone friction
-    (issue 13)*, item 6; ``benchmarks/span_transverse.py`` measures the transverse motion).
+    their own frequency; the stick zones keep part of that ringing (docs/stick_zone_friction.md,
+    item 6; ``benchmarks/span_transverse.py`` measures the transverse motion).
     """
     if "span_tension_N" not in ds:
         return []
@@ -562,8 +562,8 @@ def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines
     ``drive``); moving or eccentric pulley centres are not followed. An empty list without nodes,
     spans or 8 samples.
 
-    On the paper's drive the spans' lines are these modes (README, *Stick-zone friction (issue
-    13)*, item 8)."""
+    On the paper's drive the spans' lines are these modes (docs/stick_zone_friction.md,
+    item 8)."""
     if "nodes" not in ds or "span_tension_N" not in ds:
         return []
     sel = ds.sel(time=slice(window[0], window[1]))
@@ -634,8 +634,8 @@ def contact_force_samples(ds, drive: Drive) -> dict:
     which (attribute ``contact_force_kind``); a file written before it had the attribute holds
     RK4's forces at the sample and Moreau-Jean's of its ``output.contact_forces``.  The stick
     zone's last point spacing, where a sticking point's friction rises to mu f_N within a
-    fraction of a millisecond, is smoothed by the interval mean (README, *Stick-zone friction
-    (issue 13)*, item 13)."""
+    fraction of a millisecond, is smoothed by the interval mean (docs/stick_zone_friction.md,
+    item 13)."""
     kind = ds.attrs.get("contact_force_kind")
     if kind is None:  # a file of before 2026-12-24
         if drive.solver.integrator != "moreau_jean":
@@ -795,10 +795,10 @@ def format_report(rep: dict) -> str:
     cfs = rep.get("contact_force_samples")
     if cfs and cfs["kind"] == "interval_mean" and cfs["steps"] > 1:
         mj = rep.get("integrator") == "moreau_jean"
-        other = "\"last_step\" records the last step's" if mj else "\"at_sample\" the sampled state's"
+        other = "\"last_step\" records the last step's" if mj else "\"at_sample\" records the sampled state's"
         lines.append(f"  contact forces of the samples: means over each {1e3 * cfs['interval_s']:.4g} ms output interval "
                      f"({cfs['steps']} {'Moreau-Jean' if mj else 'RK4'} steps), which smooth the stick zone's end "
-                     f"(README, issue 13, item 13; output.contact_forces = {other})")
+                     f"(docs/stick_zone_friction.md, item 13; output.contact_forces = {other})")
     for name, sc in rep.get("stick_friction_scatter", {}).items():
         if sc["samples"]:
             lines.append(f"  stick-zone friction on {name:<22} {sc['zone_deg'][0]:.0f}-{sc['zone_deg'][1]:.0f} deg: "
@@ -814,7 +814,8 @@ def format_report(rep: dict) -> str:
                 lines.append("    mean f_T there by place in the element (x/L "
                              + " / ".join(f"{x:g}" for x in sc["point_x"]) + "): "
                              + " / ".join(fmt(v) for v in sc["point_f_T_mean_N_m"])
-                             + " N/m (opposite signs: a couple frozen where the points landed; README, issue 13, item 14)")
+                             + " N/m (opposite signs: a couple frozen where the points landed; "
+                               "docs/stick_zone_friction.md, item 14)")
             if sc.get("ratio_1deg_bins") is not None:
                 lines.append(f"    with the zone's end found on 1 deg bins instead of 36 along the wrap: ratio "
                              f"{sc['ratio_1deg_bins']:.4g} (the bins decide how much of the stick->slip rise "
@@ -826,7 +827,7 @@ def format_report(rep: dict) -> str:
                      if sc.get("ideal_average_s") else "")
             lines.append(f"    an ideal point contact on this mesh (creep theory's steady forces at the contact points"
                          f"{means}): ratio {sc['ideal_ratio']:.4g} (the stick->slip boundary's discretisation; "
-                         f"README, issue 13, item 16)")
+                         f"docs/stick_zone_friction.md, item 16)")
     for sv in rep.get("span_vibration", []):
         top = ", ".join(f"{fr:.4g} Hz {a:.3g} N" for fr, a in sv["lines"]) or "-"
         lines.append(f"  span {sv['from'] + ' -> ' + sv['to']:<24} tension std {sv['std_N']:.3g} N, strongest line "

@@ -31,7 +31,7 @@ class MoreauSystem(System):
     steps / their time: a sample of one step would alias the step-scale oscillation of the
     theta-method), and the sets and relative velocities of the last step; it then restarts the
     sums.  With ``output.contact_forces = "last_step"`` its contact forces (and hub loads) are
-    those of the last step instead (README, issue 13, item 13).  It also records the energy
+    those of the last step instead (docs/stick_zone_friction.md, item 13).  It also records the energy
     flows since the start (:data:`~.moreau.ENERGY_TERMS`) and the kinetic energy of the bodies
     (:data:`~.output.ENERGY_VARIABLES`)."""
 
