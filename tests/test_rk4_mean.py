@@ -140,3 +140,36 @@ def test_the_report_says_what_the_samples_are(tmp_path):
     text = format_report(steady_report(tmp_path))
     assert "means over each 0.1 ms output interval (20 RK4 steps)" in text
     assert 'output.contact_forces = "at_sample" records the sampled state\'s' in text
+
+
+def test_a_resumed_run_records_the_same_means(tmp_path, monkeypatch):
+    """A run stopped (as by SIGINT) after its sample at half the run and resumed from its
+    checkpoint writes the results of the uninterrupted run, bit for bit: the sums restart at
+    every sample, and a checkpoint is taken at a sample."""
+    import signal
+
+    import xarray as xr
+
+    from beltdrive import simulation
+
+    d = _drive("interval_mean")
+    d = d.model_copy(update={"solver": d.solver.model_copy(update={"t_end_s": N_STEPS * H})})
+    ref = simulation.simulate(d, out_dir=tmp_path / "ref", progress=False)
+    assert ref.success
+    orig = simulation._Run.monitor
+
+    def monitor(self, k, t, y):
+        if t >= 0.5 * N_STEPS * H - 1e-12:
+            self.stop.signum = signal.SIGINT
+        return orig(self, k, t, y)
+
+    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    first = simulation.simulate(d, out_dir=tmp_path / "cut", progress=False)
+    assert first.summary["status"] == "interrupted"
+    monkeypatch.undo()
+    again = simulation.simulate(d, out_dir=tmp_path / "cut", progress=False, resume=True)
+    assert again.success
+    with xr.open_dataset(tmp_path / "ref" / "results.nc") as a, xr.open_dataset(tmp_path / "cut" / "results.nc") as b:
+        assert a.sizes["time"] == b.sizes["time"] == N_STEPS // EVERY + 1
+        for key in ("lambda_N_N", "lambda_T_N", "f_T_N_m", "hub_load_x_N", "omega_rad_s"):
+            np.testing.assert_array_equal(a[key].values, b[key].values, err_msg=key)
