@@ -173,3 +173,38 @@ def test_a_resumed_run_records_the_same_means(tmp_path, monkeypatch):
         assert a.sizes["time"] == b.sizes["time"] == N_STEPS // EVERY + 1
         for key in ("lambda_N_N", "lambda_T_N", "f_T_N_m", "hub_load_x_N", "omega_rad_s"):
             np.testing.assert_array_equal(a[key].values, b[key].values, err_msg=key)
+
+
+def test_the_mean_hub_loads_are_the_time_average_of_the_instant_ones_on_a_three_pulley_drive():
+    """An independent check on another layout (three pulleys, a back-side tensioner on its arm):
+    the interval-mean hub loads of samples every 20 steps are the trapezoidal time average of
+    the hub loads sampled at every step (RK4's forces at the sample) once the start-up's impacts
+    are over (after 100 steps): in the median interval to 1e-5 of the largest hub load (the rule's
+    own error where the forces are smooth), in the RMS over the intervals to 1e-3 (where contact
+    events fall inside an interval); the forces at the sample differ from that average by ten
+    times more (the check tells the two apart)."""
+    d = load_drive(EXAMPLES / "tensioner_three_pulley.toml")
+    h, n, every = 3e-6, 400, 20
+
+    def run(forces, ev):
+        dd = d.model_copy(update={
+            "belt": d.belt.model_copy(update={"elements": 24}),
+            "solver": d.solver.model_copy(update={"step_s": h, "output_interval_s": ev * h}),
+            "output": d.output.model_copy(update={"contact_forces": forces, "window_s": None})})
+        out = simulate(dd, progress=False, t_end=n * h)
+        assert out.success, out.integration.message
+        return {k: np.stack(out.recorder.data[k]) for k in ("hub_load_x_N", "hub_load_y_N")}
+
+    at, mean = run(None, 1), run("interval_mean", every)
+    scale = np.hypot(at["hub_load_x_N"], at["hub_load_y_N"]).max()
+    for key in ("hub_load_x_N", "hub_load_y_N"):
+        F = at[key]
+        e_mean, e_at = [], []
+        for j in range(100 // every + 1, n // every + 1):
+            k0 = (j - 1) * every
+            trap = (0.5 * F[k0] + F[k0 + 1:k0 + every].sum(axis=0) + 0.5 * F[k0 + every]) / every
+            e_mean.append(np.abs(mean[key][j] - trap).max())
+            e_at.append(np.abs(F[k0 + every] - trap).max())
+        assert np.median(e_mean) <= 1e-5 * scale, (key, np.median(e_mean), scale)
+        assert np.sqrt(np.mean(np.square(e_mean))) <= 1e-3 * scale, (key, e_mean, scale)
+        assert np.median(e_at) >= 1e-4 * scale, (key, np.median(e_at), scale)
