@@ -450,9 +450,9 @@ def test_trajectory_matches_the_oracle(name):
 
 def _oracle_takes(drive) -> bool:
     """Whether the oracle models ``drive``: inner wraps of a centreline belt around pulleys on fixed
-    joints with time profiles (no back wraps, thickness, tensioner, speed-dependent torque,
-    bearing damping, groove)."""
-    return drive.belt.thickness_m == 0.0 and all(
+    joints with time profiles (no back wraps, thickness, transverse damping, tensioner,
+    speed-dependent torque, bearing damping, groove)."""
+    return drive.belt.thickness_m == 0.0 and drive.belt.transverse_damping_N_s_m2 == 0.0 and all(
         p.wrap == "inner" and p.tensioner is None and p.drive.kind != "speed_torque" and p.bearing_damping_N_m_s == 0.0
         and p.groove_angle_rad is None for p in drive.pulleys)
 
@@ -468,6 +468,8 @@ def test_examples_match_the_oracle():
         t_end = 40 * drive.solver.step_s
         drive = drive.model_copy(update={"solver": drive.solver.model_copy(update={"output_interval_s": t_end / 2})})
         eng = simulate(drive, progress=False, t_end=t_end)
+        # the oracle records RK4's forces at the sample only (the quantities compared do not depend on it)
+        drive = drive.model_copy(update={"output": drive.output.model_copy(update={"contact_forces": None})})
         ref = simulate(drive, progress=False, t_end=t_end, system=compile_drive(drive))
         assert eng.success and ref.success, path.name
         assert eng.recorder.times == ref.recorder.times
