@@ -40,9 +40,9 @@ if TYPE_CHECKING:
 
 __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_tension_lines", "tension_lines",
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
-           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts", "ideal_contact_samples",
-           "ideal_contact_of", "ideal_average_s", "largest_point_gap", "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes",
-           "format_report"]
+           "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts",
+           "ideal_contact_samples", "ideal_contact_of", "ideal_average_s", "largest_point_gap",
+           "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes", "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
 SPAN_STATIONS = (0.25, 0.5, 0.75)
@@ -232,10 +232,9 @@ def friction_scatter_parts(fT: np.ndarray, take: np.ndarray, xi: np.ndarray, pla
     if v.size == 0:
         return {"total": None, "by_place": None, "per_point": None, "in_time": None}
     place_mean = np.zeros(fT.shape[1])
-    for x in places:
-        m = take & (xi == x)[None, :]
-        if m.any():
-            place_mean[xi == x] = fT[m].mean()
+    for x, mean in zip(places, friction_by_place(fT, take, xi, places)[0]):
+        if mean is not None:
+            place_mean[xi == x] = mean
     point_mean = np.bincount(cp, weights=v, minlength=fT.shape[1]) / np.maximum(np.bincount(cp, minlength=fT.shape[1]), 1)
     return {"total": float(np.std(v)), "by_place": float(np.std(place_mean[cp])),
             "per_point": float(np.std(point_mean[cp] - place_mean[cp])), "in_time": float(np.std(v - point_mean[cp]))}
@@ -637,11 +636,8 @@ def contact_force_samples(ds, drive: Drive) -> dict:
     fraction of a millisecond, is smoothed by the interval mean (docs/stick_zone_friction.md,
     item 13)."""
     kind = ds.attrs.get("contact_force_kind")
-    if kind is None:  # a file of before 2026-12-24
-        if drive.solver.integrator != "moreau_jean":
-            kind = "at_sample"
-        else:
-            kind = "last_step" if drive.output.contact_forces == "last_step" else "interval_mean"
+    if kind is None:  # a file of before 2026-12-24: its RK4 drive_json says "interval_mean", the old default
+        kind = drive.contact_force_kind if drive.solver.integrator == "moreau_jean" else "at_sample"
     if kind == "at_sample":
         return {"kind": "at_sample"}
     if kind == "last_step":

@@ -165,7 +165,7 @@ def stepper_of(drive: Drive, system=None):
     method's settings, or RK4's that sums the interval-mean contact forces)."""
     from .engine.integrate import rk4_steps
 
-    if drive.solver.integrator == "moreau_jean" or (system is not None and hasattr(system, "stepper")):
+    if hasattr(system, "stepper"):
         return system.stepper
     return {"rk4": rk4_steps}[drive.solver.integrator]
 

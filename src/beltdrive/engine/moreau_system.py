@@ -4,7 +4,6 @@ contact part in one compiled call, :func:`_contact_sample`)."""
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 from dataclasses import dataclass, replace
 from typing import ClassVar
@@ -179,6 +178,6 @@ def with_moreau(system: System, theta: float | None = None, gamma: float | None 
     (defaults: the drive's ``solver.theta`` and ``solver.gap_stabilisation``)."""
     th = system.drive.solver.theta if theta is None else theta
     ga = system.drive.solver.gap_stabilisation if gamma is None else gamma
-    fields = {f.name: getattr(system, f.name) for f in dataclasses.fields(System)}
+    fields = system.base_fields()
     fields["engine"] = "compiled"
     return MoreauSystem(**fields, par=moreau_params(system, theta=th, gamma=ga))

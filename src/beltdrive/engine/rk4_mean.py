@@ -133,9 +133,6 @@ class Rk4MeanSystem(System):
 
 def with_rk4_mean(system: System) -> Rk4MeanSystem:
     """``system`` integrated by RK4 with interval-mean contact forces in its samples."""
-    import dataclasses
-
-    fields = {f.name: getattr(system, f.name) for f in dataclasses.fields(System)}
     P = system.model.contact.elem.shape[0]
-    return Rk4MeanSystem(**fields, acc_N=np.zeros(P), acc_T=np.zeros(P), acc_F=np.zeros((len(system.names), 2)),
+    return Rk4MeanSystem(**system.base_fields(), acc_N=np.zeros(P), acc_T=np.zeros(P), acc_F=np.zeros((len(system.names), 2)),
                          acc_time=np.zeros(1))

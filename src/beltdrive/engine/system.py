@@ -4,6 +4,7 @@ the output needs of the drive (element, mesh, path, names).  Built by
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass, replace
 
@@ -91,6 +92,12 @@ class System:
     def copy(self) -> "System":
         """The same model with a copy of the data: a probe on it leaves this run as it is."""
         return replace(self, data=self.data.copy())
+
+    def base_fields(self) -> dict:
+        """The fields of :class:`System` of this system (what a subclass for another
+        integrator, :mod:`~beltdrive.engine.moreau_system` or :mod:`~beltdrive.engine.rk4_mean`,
+        is built from)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(System)}
 
     # ------------------------------------------------------------ dynamics
     def evaluate(self, t: float, y: np.ndarray):

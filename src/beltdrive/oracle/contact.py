@@ -68,8 +68,9 @@ import numpy as np
 
 from ..element import expand, shape, shape_dx
 from ..engine.build import _velocity_tolerances, contact_points, model_step_of
-from ..engine.constants import CHECK_TOL, EDGE_GAP_FRACTION, LCP_REGULARISATION, LEMKE_SPREAD, SET_IMPACT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
+from ..engine.constants import CHECK_TOL, EDGE_GAP_FRACTION, LCP_REGULARISATION, SET_IMPACT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from ..engine.integrate import SimulationError
+from ..engine.lcp.lemke import spread_covering
 from .lcp import _finish as lcp_finish
 from .lcp import _result, lemke
 
@@ -421,7 +422,7 @@ class ContactModel:
             # Last, a covering vector with no two entries equal: rows equal in As and bs (a drive
             # symmetric in its pulleys) can make the lexicographic ratio test cycle on the others.
             self.counters["lcp_retries"] += 1
-            res = lemke(As, bs, covering=1.0 + np.mod(np.arange(size) * LEMKE_SPREAD, 1.0), check_tol=self.check_tol)
+            res = lemke(As, bs, covering=spread_covering(size), check_tol=self.check_tol)
         if not res.ok:
             self.counters["lcp_failures"] += 1
             raise ContactFailure(f"LCP of size {size} not solved by Lemke's algorithm ({res.status}, "
