@@ -415,11 +415,16 @@ class Solver(_Strict):
     point's gap that a step closes (the Signorini condition ``U_N+ + gamma g / (h theta) >= 0``;
     1 closes it in one step and leaves the point moving away at g / (h theta), which makes the
     edge points of a wrap flap at long steps; default 0.5, README *Moreau-Jean time stepping*),
-    both unused by RK4."""
+    both unused by RK4.  ``gap_projection_m`` (RK4 only; None, the default: off, the paper's
+    method): after every RK4 step the belt's positions are projected so that no contact point of
+    the continuous set lies deeper than this below its pulley's surface [m], the points that may
+    stick keeping their tangential positions (:mod:`beltdrive.engine.projection`; issue 13,
+    docs/stick_zone_friction.md, item 18); 1e-6 m is the value measured there."""
 
     integrator: Literal["rk4", "moreau_jean"] = "rk4"
     theta: Annotated[float, Field(ge=0.5, le=1.0)] = 0.6
     gap_stabilisation: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
+    gap_projection_m: PosFloat | None = None
     step_s: PosFloat
     t_end_s: PosFloat
     output_interval_s: PosFloat | None = None
@@ -515,6 +520,13 @@ class Drive(_Strict):
         if kind == "last_step" and self.solver.integrator != "moreau_jean":
             raise ValueError('output.contact_forces: "last_step" is for solver.integrator = "moreau_jean" '
                              '(RK4 records "at_sample" or "interval_mean")')
+        if self.solver.gap_projection_m is not None:
+            if self.solver.integrator != "rk4":
+                raise ValueError("solver.gap_projection_m is for solver.integrator = \"rk4\" (Moreau-Jean closes "
+                                 "the gaps by solver.gap_stabilisation)")
+            if self.pulleys and self.solver.gap_projection_m >= 0.01 * min(p.radius_m for p in self.pulleys):
+                raise ValueError("solver.gap_projection_m must be below 1 % of the smallest pulley radius (a "
+                                 "penetration depth: 1e-6 m is the measured value)")
         if kind == "at_sample" and self.solver.integrator == "moreau_jean":
             raise ValueError('output.contact_forces: "at_sample" is for solver.integrator = "rk4" '
                              '(Moreau-Jean has impulses, no force at an instant: "interval_mean" or "last_step")')

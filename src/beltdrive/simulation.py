@@ -141,6 +141,8 @@ def integrated_system(drive: Drive, system):
     "interval_mean"``.  The oracle's system (no ``model``) records RK4's forces at the sample
     only."""
     if not hasattr(system, "model"):
+        if drive.solver.gap_projection_m is not None:
+            raise ValueError("solver.gap_projection_m: the oracle has no gap projection (the compiled engine has)")
         if drive.contact_force_kind != "at_sample":
             raise ValueError(f"output.contact_forces: the oracle records the forces at the sample, "
                              f"not {drive.contact_force_kind!r}")

@@ -181,7 +181,7 @@ def contact_model(drive: Drive, mesh, path, pul: PulleyModel, enabled: bool = Tr
     if not enabled:
         return ContactModel(enabled=False, elem=elem, S4=S4, always=always, first_pt=always, L=float(el.L),
                             cc=np.zeros((0, 0)), Kp=0.0, Cp=0.0, tol_N=0.0, tol_T=0.0, inv_tau=0.0,
-                            check_tol=CHECK_TOL, warm=True, structured=True, coincident=True), points
+                            check_tol=CHECK_TOL, warm=True, structured=True, coincident=True, proj_depth=0.0), points
     # The compliance of the material points, S(x_i) Mbar^-1 S(x_j)^T = c_ij I_2 (the element mass
     # matrix does not couple x and y), made exactly symmetric.
     Tb = mesh.T.reshape(n, 8, -1)
@@ -196,7 +196,8 @@ def contact_model(drive: Drive, mesh, path, pul: PulleyModel, enabled: bool = Tr
                         L=float(el.L), cc=cc, Kp=float(cfg.penalty_stiffness_N_m), Cp=float(cfg.penalty_damping_N_s_m),
                         tol_N=float(tol_N), tol_T=float(tol_T), inv_tau=float(inv_tau), check_tol=CHECK_TOL,
                         warm=cfg.lcp_solver == "warm", structured=True,
-                        coincident=cfg.tangential_reference == "coincident"), points
+                        coincident=cfg.tangential_reference == "coincident",
+                        proj_depth=float(drive.solver.gap_projection_m or 0.0)), points
 
 
 def build(drive: Drive) -> System:

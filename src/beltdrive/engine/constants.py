@@ -116,13 +116,20 @@ LCP_REGULARISATION = (1e-9, 1e-8)
 LEMKE_SOLVED, LEMKE_TRIVIAL, LEMKE_RAY, LEMKE_MAX_ITERATIONS, LEMKE_CHECK_FAILED = 0, 1, 2, 3, 4
 LEMKE_STATUS_NAMES = ("solved", "trivial", "ray termination", "iteration limit", "check failed")
 
+# --------------------------------------------------------------------------- RK4's gap projection
+#: diagonal regularisation of the projection's Delassus matrix, relative to its largest diagonal
+#: entry (engine/projection.py): bounds the multipliers of near-redundant rows, whose
+#: combinations move nothing
+PROJECTION_REGULARISATION = 1e-10
+
 # --------------------------------------------------------------------------- counters (Data.counters)
 C_RHS, C_LCP_SOLVES, C_MAX_LCP_SIZE, C_MAX_LCP_RESIDUAL, C_MAX_PENETRATION, C_LEMKE_CALLS, C_LCP_RETRIES, \
-    C_LCP_FAILURES, C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_REGULARISED = range(11)
-N_COUNTERS = 11
+    C_LCP_FAILURES, C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_REGULARISED, C_GAP_PROJECTIONS, C_MAX_GAP_PROJECTED = range(13)
+N_COUNTERS = 13
 #: the counters of summary.json ("contact"), with their slots
 CONTACT_COUNTERS = {"lcp_solves": C_LCP_SOLVES, "lcp_failures": C_LCP_FAILURES, "lcp_retries": C_LCP_RETRIES,
                     "lcp_regularised": C_LCP_REGULARISED, "lemke_calls": C_LEMKE_CALLS, "max_lcp_size": C_MAX_LCP_SIZE,
-                    "max_lcp_residual": C_MAX_LCP_RESIDUAL, "max_penetration_m": C_MAX_PENETRATION}
+                    "max_lcp_residual": C_MAX_LCP_RESIDUAL, "max_penetration_m": C_MAX_PENETRATION,
+                    "gap_projections": C_GAP_PROJECTIONS, "max_gap_projected_m": C_MAX_GAP_PROJECTED}
 #: the counters that hold a maximum (floats in summary.json); the others are counts
-FLOAT_COUNTERS = ("max_lcp_residual", "max_penetration_m")
+FLOAT_COUNTERS = ("max_lcp_residual", "max_penetration_m", "max_gap_projected_m")

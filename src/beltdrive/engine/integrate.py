@@ -18,9 +18,10 @@ from numba import njit
 
 from .constants import (C_FAILED_SIZE, C_FAILED_STATUS, JIT, LEMKE_STATUS_NAMES, STATUS_DIVERGED, STATUS_OK,
                         Status)
+from .projection import project_gaps
 from .rhs import rhs
 
-__all__ = ["SaveAt", "IntegrationResult", "SimulationError", "step_count", "rk4_step", "rk4_update", "RK4_WEIGHTS",
+__all__ = ["SaveAt", "IntegrationResult", "SimulationError", "step_count", "rk4_step", "rk4_update", "rk4_finish", "RK4_WEIGHTS",
            "rk4_steps", "integrate", "ProgressBar"]
 
 
@@ -114,6 +115,15 @@ def rk4_update(y, h, d1, d2, d3, d4):
     return STATUS_OK, y_new
 
 
+@njit(inline="always", **JIT)
+def rk4_finish(model, data, t, y):
+    """The state that ends an RK4 step at (t, y): ``y``, or with ``solver.gap_projection_m`` the
+    belt projected onto the pulleys' surfaces (:func:`~beltdrive.engine.projection.project_gaps`)."""
+    if model.contact.proj_depth > 0.0:
+        return project_gaps(model, data, t, y)
+    return y
+
+
 @njit(**JIT)
 def rk4_steps(model, data, y, t0, h, k0, k1):
     """Steps k0+1 .. k1 (times t0 + k h).  Returns ``(k, y, status)`` with k the last step
@@ -122,7 +132,7 @@ def rk4_steps(model, data, y, t0, h, k0, k1):
         st, y_new = rk4_step(model, data, t0 + (k - 1) * h, y, h)
         if st != STATUS_OK:
             return k - 1, y, st
-        y = y_new
+        y = rk4_finish(model, data, t0 + k * h, y_new)
     return k1, y, STATUS_OK
 
 

@@ -175,7 +175,9 @@ class ContactModel(NamedTuple):
     (``lcp_solver = "warm"``) or Lemke from scratch; ``structured``: basis systems solved through
     the mechanics (:func:`~beltdrive.engine.lcp.structured.structured_basis_solve`);
     ``coincident``: the tangential reference point is the pulley's material point at the belt
-    point (``contact.tangential_reference = "coincident"``), else the surface point c + R m.
+    point (``contact.tangential_reference = "coincident"``), else the surface point c + R m;
+    ``proj_depth`` [m]: RK4 projects the continuous set's points to no deeper than this after
+    every step (``solver.gap_projection_m``, :mod:`beltdrive.engine.projection`), 0: no projection.
     """
 
     enabled: bool
@@ -194,6 +196,7 @@ class ContactModel(NamedTuple):
     warm: bool
     structured: bool
     coincident: bool
+    proj_depth: float
 
 
 class ProfileTable(NamedTuple):

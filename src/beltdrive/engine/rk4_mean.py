@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from .constants import JIT, STATUS_OK
-from .integrate import RK4_WEIGHTS, rk4_update
+from .integrate import RK4_WEIGHTS, rk4_finish, rk4_update
 from .output import _hub_forces
 from .rhs import evaluate
 from .system import System
@@ -84,7 +84,7 @@ def rk4_mean_steps(model, data, y, t0, h, k0, k1, acc_N, acc_T, acc_F, acc_time)
         st, y_new = rk4_update(y, h, d1, d2, d3, d4)
         if st != STATUS_OK:
             return k - 1, y, st
-        y = y_new
+        y = rk4_finish(model, data, t + h, y_new)
         acc_time[0] += h
     return k1, y, STATUS_OK
 
