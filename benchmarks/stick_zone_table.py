@@ -39,6 +39,7 @@ def settings(run: Path) -> dict:
         d = json.loads(ds.attrs["drive_json"])
     return {"integrator": d["solver"].get("integrator", "rk4"), "elements": d["belt"]["elements"],
             "step_s": d["solver"]["step_s"], "theta": d["solver"].get("theta"),
+            "gap_projection_m": d["solver"].get("gap_projection_m"),
             "transverse_damping_N_s_m2": d["belt"].get("transverse_damping_N_s_m2", 0.0),
             "points": d["contact"].get("points"),
             "wrap_edge_points": d["contact"].get("wrap_edge_points"),

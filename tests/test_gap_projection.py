@@ -220,6 +220,13 @@ def test_a_resumed_run_with_the_projection_is_the_uninterrupted_one(tmp_path, mo
     again = simulation.simulate(d, out_dir=tmp_path / "cut", resume=True)
     assert again.success
     np.testing.assert_array_equal(again.integration.y, ref.integration.y)
+    # beltdrive report says how often the projection moved the belt and how far at most
+    from beltdrive.report import format_report, steady_report
+
+    text = format_report(steady_report(tmp_path / "ref"))
+    c = ref.summary["contact"]
+    assert f"{c['gap_projections']:.6g}" in text.split("gap_projections (RK4 steps projected)")[1].splitlines()[0]
+    assert "max_gap_projected_m (largest lift)" in text
 
 
 @pytest.mark.parametrize("solver, message", [

@@ -776,6 +776,9 @@ def format_report(rep: dict) -> str:
                 "max_lcp_residual"):
         if key in c:
             row(key, c[key])
+    if c.get("gap_projections"):  # RK4 with solver.gap_projection_m
+        row("gap_projections (RK4 steps projected)", c["gap_projections"])
+        row("max_gap_projected_m (largest lift)", c.get("max_gap_projected_m"), "m")
     perf = rep["performance"]
     row("wall time", perf["wall_time_s"], "s")
     row("steps", perf["steps"])
