@@ -363,9 +363,20 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
         assert ideal["driver"]["ratio"] != ideal_stick_friction_scatter(_paper_drive(20))["driver"]["ratio"]
     # summary.json carries the same number
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    # the friction by place in the element, split into the couple and the mean of the two places
     for name in ("driver", "driven"):
         assert summary["pulleys"][name]["stick_friction_scatter_ideal_ratio"] == pytest.approx(ideal[name]["ratio"],
                                                                                                rel=1e-9)
+
+
+def test_the_place_means_line_splits_couple_and_mean():
+    """Two places of one sign are a mean friction with a smaller couple, not a couple alone."""
+    from beltdrive.report import place_means_line
+
+    line = place_means_line([0.25, 0.75], [354.4, 1.6])
+    assert "+354.4 / +1.6 N/m (a couple of +-176 N/m about +178 N/m" in line
+    assert "a couple of +-120 N/m about +0 N/m" in place_means_line([0.25, 0.75], [-120.0, 120.0])
+    assert "+5 / - N/m (the places' differences" in place_means_line([0.25, 0.75], [5.0, None])
 
 
 def test_slip_onsets_trace_the_rise_before_each_onset():

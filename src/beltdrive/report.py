@@ -753,6 +753,19 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     return rep
 
 
+def place_means_line(places, means) -> str:
+    """The report's line of the core zone's mean friction by place in the element (``places``
+    x/L, ``means`` [N/m], None where a place has no sample); with two places it splits them into
+    the couple, half their difference, and their mean (docs/stick_zone_friction.md, item 14)."""
+    fmt = lambda v: "-" if v is None else f"{v:+.4g}"  # noqa: E731
+    why = "the places' differences: a couple frozen where the points landed"
+    if len(means) == 2 and None not in means:
+        why = (f"a couple of +-{abs(means[0] - means[1]) / 2:.3g} N/m about {(means[0] + means[1]) / 2:+.3g} N/m, "
+               "frozen where the points landed")
+    return ("    mean f_T there by place in the element (x/L " + " / ".join(f"{x:g}" for x in places) + "): "
+            + " / ".join(fmt(v) for v in means) + f" N/m ({why}; docs/stick_zone_friction.md, item 14)")
+
+
 def format_report(rep: dict) -> str:
     """Human-readable text of :func:`steady_report`."""
     lines = [f"steady-state report: {rep['drive']}  (window {rep['window_s'][0]:g}-{rep['window_s'][1]:g} s, "
@@ -809,12 +822,7 @@ def format_report(rep: dict) -> str:
                              f"{sc['core_zone_deg'][0]:.0f}-{sc['core_zone_deg'][1]:.0f} deg: std "
                              f"{sc['core_std_N_m']:.4g} N/m, ratio {sc['core_ratio']:.4g}")
             if sc.get("point_f_T_mean_N_m") and len(sc["point_x"]) > 1:
-                fmt = lambda v: "-" if v is None else f"{v:+.4g}"  # noqa: E731
-                lines.append("    mean f_T there by place in the element (x/L "
-                             + " / ".join(f"{x:g}" for x in sc["point_x"]) + "): "
-                             + " / ".join(fmt(v) for v in sc["point_f_T_mean_N_m"])
-                             + " N/m (opposite signs: a couple frozen where the points landed; "
-                               "docs/stick_zone_friction.md, item 14)")
+                lines.append(place_means_line(sc["point_x"], sc["point_f_T_mean_N_m"]))
             if sc.get("ratio_1deg_bins") is not None:
                 lines.append(f"    with the zone's end found on 1 deg bins instead of 36 along the wrap: ratio "
                              f"{sc['ratio_1deg_bins']:.4g} (the bins decide how much of the stick->slip rise "
