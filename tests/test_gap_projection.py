@@ -16,11 +16,12 @@ import numpy as np
 import pytest
 
 from beltdrive.engine.build import build
-from beltdrive.engine.constants import C_GAP_PROJECTIONS, C_MAX_GAP_PROJECTED, SET_STICKING
+from beltdrive.engine.constants import C_GAP_PROJECTIONS, C_MAX_GAP_PROJECTED, PROJECTION_TRIGGER, SET_STICKING
 from beltdrive.engine.projection import project_gaps
 from beltdrive.model import DriveFileError, load_drive, parse_drive
 from beltdrive.report import stick_friction_scatter
 from beltdrive.simulation import integrated_system, simulate
+from test_stick_zone import _drive as free_running_drive
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DEPTH = 1e-6  # m
@@ -145,20 +146,12 @@ def test_impact_points_keep_their_penalty_law():
 
 
 def _free_running(window=(0.05, 0.1), **solver):
-    omega, R = 60.0, 0.08
-    return parse_drive({
-        "name": "free_running",
-        "belt": {"density_kg_m3": 1036.0, "youngs_modulus_Pa": 1e8, "damping_Pa_s": 5000.0, "area_m2": 1e-4,
-                 "inertia_m4": 2.08e-10, "elements": 40, "initial_tension_N": 300.0,
-                 "initial_speed_m_s": omega * R},
-        "pulleys": [
-            {"name": n, "center_m": [x, 0.0], "radius_m": R, "inertia_kg_m2": 0.02, "friction": 0.8,
-             "drive": {"kind": "speed", "profile": {"type": "constant", "value": omega}}}
-            for n, x in (("driver", 0.0), ("driven", 0.25))],
-        "contact": {"model_step_s": 4e-6},
-        "solver": {"step_s": 8e-6, "t_end_s": 0.1, "output_interval_s": 5e-4, "progress": False, **solver},
-        "output": {"window_s": list(window)},
-    })
+    """The free-running belt of tests/test_stick_zone.py (two pulleys at the same prescribed
+    speed, no load) at 40 elements, with ``solver`` changed."""
+    d = free_running_drive()
+    return d.model_copy(update={"belt": d.belt.model_copy(update={"elements": 40}),
+                                "solver": d.solver.model_copy(update=solver),
+                                "output": d.output.model_copy(update={"window_s": tuple(window)})})
 
 
 @pytest.fixture(scope="module")
@@ -173,18 +166,21 @@ def free_runs():
 
 def test_a_free_running_belt_lies_at_the_projection_depth(free_runs):
     """The issue's test: a belt wrapped on a turning pulley in steady state, no load.  With the
-    projection every sticking point past 30 deg lies at the projection depth within 0.1 um (the
+    projection every sticking point of contact.points past 30 deg lies between the projection depth's trigger (twice
+    the depth) and the surface, within 0.1 um (the
     penalty landing's penetration, up to 3 penalty depths, is gone), and the stick zone carries
     no friction beyond a few percent of the normal force.  (40 elements: at 20 the projection
-    gives a scatter ratio of 0.055 against 0.040 without it, docs/stick_zone_friction.md, item 18.)"""
+    gives a scatter ratio of 0.069 against 0.040 without it, docs/stick_zone_friction.md, item 18.)"""
     plain, proj = free_runs["plain"], free_runs["projected"]
     for k in (0, 1):
         ds = proj.dataset().sel(time=slice(0.05, 0.1))
         ang = np.degrees(ds["contact_wrap_angle_rad"].values)
-        on = (ds["contact_pulley"].values == k) & (ang >= 30.0) & (ds["contact_set"].values == SET_STICKING)
+        # the points of contact.points (the edge points get no rows: test_the_edge_points_get_no_rows)
+        always = proj.system.model.contact.always[None, :]
+        on = (ds["contact_pulley"].values == k) & (ang >= 30.0) & (ds["contact_set"].values == SET_STICKING) & always
         assert on.sum() > 200
         g = ds["gN_m"].values[on]
-        assert np.all(g > -DEPTH - 1e-7) and np.all(g <= 0.0)
+        assert np.all(g > -PROJECTION_TRIGGER * DEPTH - 1e-7) and np.all(g <= 0.0)
         g_plain = plain.dataset().sel(time=slice(0.05, 0.1))
         on_p = (g_plain["contact_pulley"].values == k) & (np.degrees(g_plain["contact_wrap_angle_rad"].values) >= 30.0)
         assert np.std(g_plain["gN_m"].values[on_p]) > 10.0 * np.std(g)  # the landing's spread, without
@@ -249,3 +245,26 @@ def test_the_oracle_has_no_projection():
     d = _paper_drive(elements=8)
     with pytest.raises(ValueError, match="solver.gap_projection_m"):
         integrated_system(d, compile_drive(d))
+
+
+def test_the_edge_points_get_no_rows():
+    """The edge points (nodes and midpoints of the elements entering or leaving a wrap) join the
+    contact problem while their element enters; an element's two stuck points already hold its
+    coordinates, so the projection gives the edge points no rows (with them, near-redundant rows
+    moved a point 0.34 mm once; docs/stick_zone_friction.md, item 18)."""
+    from beltdrive.engine.contact import contact_kinematics
+    from beltdrive.engine.projection import projection_rows
+    from beltdrive.engine.rhs import kinematics
+
+    d = _paper_drive(elements=40)
+    d = d.model_copy(update={"contact": d.contact.model_copy(update={"wrap_edge_points": [0.0, 0.5, 1.0]})})
+    sysm = build(d)
+    y = _pressed(sysm)
+    model = sysm.model
+    E, Ed, qb, bs = kinematics(model, 0.0, y)
+    kin = contact_kinematics(model.contact, model.pulleys, model.bodies, bs, E, Ed)
+    edge_closed = ~model.contact.always[kin.idx]
+    assert edge_closed.sum() >= 2  # edge points are in contact
+    point, direction, target = projection_rows(model.contact, kin, DEPTH)
+    assert len(point) > 0 and np.all(model.contact.always[kin.idx[point]])
+    assert len(point) == 2 * int((~edge_closed).sum())  # a normal and a tangential row per point

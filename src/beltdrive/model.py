@@ -416,9 +416,9 @@ class Solver(_Strict):
     1 closes it in one step and leaves the point moving away at g / (h theta), which makes the
     edge points of a wrap flap at long steps; default 0.5, README *Moreau-Jean time stepping*),
     both unused by RK4.  ``gap_projection_m`` (RK4 only; None, the default: off, the paper's
-    method): after every RK4 step the belt's positions are projected so that no contact point of
-    the continuous set lies deeper than this below its pulley's surface [m], the points that may
-    stick keeping their tangential positions (:mod:`beltdrive.engine.projection`; issue 13,
+    method): an RK4 step after which a contact point of the continuous set lies deeper than
+    twice this below its pulley's surface [m] ends with the belt's positions projected so that
+    none lies deeper than this, the points that may stick keeping their tangential positions (:mod:`beltdrive.engine.projection`; issue 13,
     docs/stick_zone_friction.md, item 18); 1e-6 m is the value measured there."""
 
     integrator: Literal["rk4", "moreau_jean"] = "rk4"

@@ -792,6 +792,8 @@ def format_report(rep: dict) -> str:
     if c.get("gap_projections"):  # RK4 with solver.gap_projection_m
         row("gap_projections (RK4 steps projected)", c["gap_projections"])
         row("max_gap_projected_m (largest lift)", c.get("max_gap_projected_m"), "m")
+    if c.get("gap_projections_refused"):
+        row("gap_projections_refused (would move too far)", c["gap_projections_refused"])
     perf = rep["performance"]
     row("wall time", perf["wall_time_s"], "s")
     row("steps", perf["steps"])

@@ -121,15 +121,24 @@ LEMKE_STATUS_NAMES = ("solved", "trivial", "ray termination", "iteration limit",
 #: entry (engine/projection.py): bounds the multipliers of near-redundant rows, whose
 #: combinations move nothing
 PROJECTION_REGULARISATION = 1e-10
+#: the projection runs when a point of the continuous set lies deeper than this many projection
+#: depths, and then lifts every point deeper than one depth to it
+PROJECTION_TRIGGER = 2.0
+#: a projection that would move a closed contact point farther than this many times the largest
+#: lift it asks for is not made (counted): near-redundant rows amplify what their regularisation
+#: leaves
+PROJECTION_MAX_MOVE = 4.0
 
 # --------------------------------------------------------------------------- counters (Data.counters)
 C_RHS, C_LCP_SOLVES, C_MAX_LCP_SIZE, C_MAX_LCP_RESIDUAL, C_MAX_PENETRATION, C_LEMKE_CALLS, C_LCP_RETRIES, \
-    C_LCP_FAILURES, C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_REGULARISED, C_GAP_PROJECTIONS, C_MAX_GAP_PROJECTED = range(13)
-N_COUNTERS = 13
+    C_LCP_FAILURES, C_FAILED_SIZE, C_FAILED_STATUS, C_LCP_REGULARISED, C_GAP_PROJECTIONS, C_MAX_GAP_PROJECTED, \
+    C_GAP_PROJECTIONS_REFUSED = range(14)
+N_COUNTERS = 14
 #: the counters of summary.json ("contact"), with their slots
 CONTACT_COUNTERS = {"lcp_solves": C_LCP_SOLVES, "lcp_failures": C_LCP_FAILURES, "lcp_retries": C_LCP_RETRIES,
                     "lcp_regularised": C_LCP_REGULARISED, "lemke_calls": C_LEMKE_CALLS, "max_lcp_size": C_MAX_LCP_SIZE,
                     "max_lcp_residual": C_MAX_LCP_RESIDUAL, "max_penetration_m": C_MAX_PENETRATION,
-                    "gap_projections": C_GAP_PROJECTIONS, "max_gap_projected_m": C_MAX_GAP_PROJECTED}
+                    "gap_projections": C_GAP_PROJECTIONS, "max_gap_projected_m": C_MAX_GAP_PROJECTED,
+                    "gap_projections_refused": C_GAP_PROJECTIONS_REFUSED}
 #: the counters that hold a maximum (floats in summary.json); the others are counts
 FLOAT_COUNTERS = ("max_lcp_residual", "max_penetration_m", "max_gap_projected_m")

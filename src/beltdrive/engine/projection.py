@@ -13,15 +13,22 @@ After every RK4 step, :func:`project_gaps` moves the belt (its positions only) b
 change in the metric of its mass matrix that
 
 * lifts every point of the continuous set (closed, ``|g_N_dot| <= tol_N``) that lies deeper
-  than the projection depth ``d`` to ``g_N = -d``, and keeps the gap of the others;
+  than the projection depth ``d`` to ``g_N = -d``, and keeps the gap of the others, whenever one
+  of them lies deeper than ``PROJECTION_TRIGGER`` d (the first-order projection leaves a point's
+  gap within about (its lift)^2 / R of -d, and a point in the continuous set drifts little: the
+  trigger keeps the projections to the steps that land points, not those round-off);
 * keeps the tangential position of every such point that may stick (``|g_T_dot| <= tol_T``, the
   rows of I_H), so that the projection does not make stuck points slide;
 
-to first order in the corrections: with W the belt columns of these rows (``S^T m``,
+over the points of ``contact.points`` (the edge points, which join and leave the contact problem
+while their element enters or leaves the wrap, get no rows: with them an element's stuck points
+hold more rows than it has coordinates), to first order in the corrections: with W the belt columns of these rows (``S^T m``,
 ``S^T t``), ``dq = M^-1 W (W^T M^-1 W)^-1 r``, the Delassus matrix ``W^T M^-1 W`` from the
 constant point compliance of the LCP (``c_pq (d_p . d_q)``).  The velocities, the pulleys and the
 arms are not moved (a post-stabilisation in the sense of Ascher, Chin and Reich, 1994, on the
-belt alone).  Impact points keep their penalty law.  A depth ``d`` > 0 keeps the projected
+belt alone).  Impact points keep their penalty law.  A projection that would move a closed point
+farther than ``PROJECTION_MAX_MOVE`` times its largest lift is not made (counted in
+``gap_projections_refused``): near-redundant rows amplify what their regularisation leaves.  A depth ``d`` > 0 keeps the projected
 points closed: at ``g_N = 0`` the first-order projection would leave half of them just open, out
 of the contact problem.
 """
@@ -32,7 +39,8 @@ import numpy as np
 from numba import njit
 
 from .belt import mass_solve
-from .constants import C_GAP_PROJECTIONS, C_MAX_GAP_PROJECTED, JIT, PROJECTION_REGULARISATION
+from .constants import (C_GAP_PROJECTIONS, C_GAP_PROJECTIONS_REFUSED, C_MAX_GAP_PROJECTED, JIT, PROJECTION_MAX_MOVE,
+                        PROJECTION_REGULARISATION, PROJECTION_TRIGGER)
 from .contact import contact_kinematics
 from .rhs import kinematics
 
@@ -45,16 +53,17 @@ def projection_rows(contact, kin, depth):
     (:class:`~beltdrive.engine.contact.Kinematics`): ``(point, direction, target)``, the index
     into ``kin`` of each row's point, its direction (n, 2) (the normal m, or the tangent t) and the
     change of the gap (or of the tangential position) it asks for [m].  Empty when no point of the
-    continuous set lies deeper than ``depth``."""
+    continuous set lies deeper than ``PROJECTION_TRIGGER`` times ``depth``."""
     n = kin.idx.shape[0]
+    always = contact.always
     deep = False
     nr = 0
     for i in range(n):
-        if abs(kin.gN_dot[i]) <= contact.tol_N:
+        if always[kin.idx[i]] and abs(kin.gN_dot[i]) <= contact.tol_N:
             nr += 1
             if abs(kin.gT_dot[i]) <= contact.tol_T:
                 nr += 1
-            if kin.gN[i] < -depth:
+            if kin.gN[i] < -PROJECTION_TRIGGER * depth:
                 deep = True
     if not deep:
         nr = 0
@@ -65,7 +74,7 @@ def projection_rows(contact, kin, depth):
         return point, direction, target
     r = 0
     for i in range(n):
-        if abs(kin.gN_dot[i]) > contact.tol_N:
+        if not always[kin.idx[i]] or abs(kin.gN_dot[i]) > contact.tol_N:
             continue
         point[r] = i
         direction[r, 0] = kin.m[i, 0]
@@ -124,13 +133,29 @@ def project_gaps(model, data, t, y):
             gen[base] += s * Fx
             gen[base + 1] += s * Fy
     dq = mass_solve(model.belt.Ls, model.belt.first, gen)
-    out = y.copy()
-    for i in range(nq):
-        out[i] += dq[i]
     cnt = data.counters
-    cnt[C_GAP_PROJECTIONS] += 1
     top = 0.0
     for a in range(nr):
         top = max(top, target[a])
+    # the guard: no closed point may move farther than PROJECTION_MAX_MOVE times the largest lift
+    # (near-redundant rows amplify what their regularisation leaves; the step is then not projected)
+    bound = PROJECTION_MAX_MOVE * top
+    for i in range(idx.shape[0]):
+        p = idx[i]
+        j = elem[p]
+        dx = 0.0
+        dy = 0.0
+        for q in range(4):
+            s = S4[p, q]
+            base = 4 * conn[j, q // 2] + 2 * (q % 2)
+            dx += s * dq[base]
+            dy += s * dq[base + 1]
+        if dx * dx + dy * dy > bound * bound:
+            cnt[C_GAP_PROJECTIONS_REFUSED] += 1
+            return y
+    out = y.copy()
+    for i in range(nq):
+        out[i] += dq[i]
+    cnt[C_GAP_PROJECTIONS] += 1
     cnt[C_MAX_GAP_PROJECTED] = max(cnt[C_MAX_GAP_PROJECTED], top)
     return out
