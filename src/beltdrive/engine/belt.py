@@ -16,7 +16,7 @@ from numba import njit
 
 from .constants import JIT
 
-__all__ = ["gather_elements", "point_vector", "transverse_damping_at", "belt_forces", "skyline_envelope", "skyline_cholesky", "mass_solve"]
+__all__ = ["gather_elements", "point_vector", "add_point_force", "transverse_damping_at", "belt_forces", "skyline_envelope", "skyline_cholesky", "mass_solve"]
 
 _JIT = JIT
 
@@ -63,6 +63,18 @@ def point_vector(w, q, E, e):
         x += w[q, a] * E[e, 2 * a]
         y += w[q, a] * E[e, 2 * a + 1]
     return x, y
+
+
+@njit(inline="always", **_JIT)
+def add_point_force(gen, w, q, conn, e, fx, fy):
+    """Add to the nodal vector ``gen`` (4 values per node) the generalised force ``S(x_q)^T f`` of
+    the force f = (fx, fy) [N] at point q of element e (``w`` the shape functions at the points,
+    ``conn`` the elements' nodes): the transpose of :func:`point_vector`."""
+    for a in range(4):
+        s = w[q, a]
+        base = 4 * conn[e, a // 2] + 2 * (a % 2)
+        gen[base] += s * fx
+        gen[base + 1] += s * fy
 
 
 @njit(inline="always", **_JIT)

@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .belt import add_point_force
 from .constants import EDGE_GAP_FRACTION, JIT, SET_IMPACT, SET_SLIDING, SET_STICKING, STICK_MARGIN
 
 __all__ = ["Kinematics", "ContactForces", "contact_kinematics", "contact_apply", "no_kinematics"]
@@ -335,11 +336,7 @@ def contact_apply(sol, sets_, kin, contact, belt, bodies, n_dof, nb, data):
         j = elem[p]
         Fx = m[i, 0] * lamN[i] + t[i, 0] * lamT[i]
         Fy = m[i, 1] * lamN[i] + t[i, 1] * lamT[i]
-        for a in range(4):
-            s = S4[p, a]
-            base = 4 * conn[j, a // 2] + 2 * (a % 2)
-            gen[base] += s * Fx
-            gen[base + 1] += s * Fy
+        add_point_force(gen, S4, p, conn, j, Fx, Fy)
         b = kb[i]
         o = dof0[b]
         for e in range(ndof[b]):

@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .belt import mass_solve
+from .belt import add_point_force, gather_elements, mass_solve, point_vector
 from .constants import (C_GAP_PROJECTIONS, C_GAP_PROJECTIONS_REFUSED, C_MAX_GAP_PROJECTED, JIT, PROJECTION_MAX_MOVE,
                         PROJECTION_REGULARISATION, PROJECTION_TRIGGER)
 from .contact import contact_kinematics
@@ -124,14 +124,7 @@ def project_gaps(model, data, t, y):
     gen = np.zeros(nq)
     for a in range(nr):
         p = idx[point[a]]
-        j = elem[p]
-        Fx = direction[a, 0] * mu[a]
-        Fy = direction[a, 1] * mu[a]
-        for q in range(4):
-            s = S4[p, q]
-            base = 4 * conn[j, q // 2] + 2 * (q % 2)
-            gen[base] += s * Fx
-            gen[base + 1] += s * Fy
+        add_point_force(gen, S4, p, conn, elem[p], direction[a, 0] * mu[a], direction[a, 1] * mu[a])
     dq = mass_solve(model.belt.Ls, model.belt.first, gen)
     cnt = data.counters
     top = 0.0
@@ -140,16 +133,10 @@ def project_gaps(model, data, t, y):
     # the guard: no closed point may move farther than PROJECTION_MAX_MOVE times the largest lift
     # (near-redundant rows amplify what their regularisation leaves; the step is then not projected)
     bound = PROJECTION_MAX_MOVE * top
+    dE = gather_elements(dq, conn)
     for i in range(idx.shape[0]):
         p = idx[i]
-        j = elem[p]
-        dx = 0.0
-        dy = 0.0
-        for q in range(4):
-            s = S4[p, q]
-            base = 4 * conn[j, q // 2] + 2 * (q % 2)
-            dx += s * dq[base]
-            dy += s * dq[base + 1]
+        dx, dy = point_vector(S4, p, dE, elem[p])
         if dx * dx + dy * dy > bound * bound:
             cnt[C_GAP_PROJECTIONS_REFUSED] += 1
             return y
