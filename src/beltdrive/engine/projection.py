@@ -9,28 +9,33 @@ pulley's material point at its radius R + g_N, so the belt stuck at different ga
 differently, by about g_N / R: EA g_N / R of tension, frozen into the stick zone as friction
 between neighbours (docs/stick_zone_friction.md, item 18).
 
-After every RK4 step, :func:`project_gaps` moves the belt (its positions only) by the least
-change in the metric of its mass matrix that
+After an RK4 step, :func:`project_gaps` moves the belt (its positions only) by the least change
+in the metric of its mass matrix that
 
 * lifts every point of the continuous set (closed, ``|g_N_dot| <= tol_N``) that lies deeper
-  than the projection depth ``d`` to ``g_N = -d``, and keeps the gap of the others, whenever one
-  of them lies deeper than ``PROJECTION_TRIGGER`` d (the first-order projection leaves a point's
-  gap within about (its lift)^2 / R of -d, and a point in the continuous set drifts little: the
-  trigger keeps the projections to the steps that land points, not those round-off);
+  than the projection depth ``d`` to ``g_N = -d``, and keeps the gap of the others;
 * keeps the tangential position of every such point that may stick (``|g_T_dot| <= tol_T``, the
   rows of I_H), so that the projection does not make stuck points slide;
 
-over the points of ``contact.points`` (the edge points, which join and leave the contact problem
-while their element enters or leaves the wrap, get no rows: with them an element's stuck points
-hold more rows than it has coordinates), to first order in the corrections: with W the belt columns of these rows (``S^T m``,
-``S^T t``), ``dq = M^-1 W (W^T M^-1 W)^-1 r``, the Delassus matrix ``W^T M^-1 W`` from the
-constant point compliance of the LCP (``c_pq (d_p . d_q)``).  The velocities, the pulleys and the
-arms are not moved (a post-stabilisation in the sense of Ascher, Chin and Reich, 1994, on the
-belt alone).  Impact points keep their penalty law.  A projection that would move a closed point
-farther than ``PROJECTION_MAX_MOVE`` times its largest lift is not made (counted in
-``gap_projections_refused``): near-redundant rows amplify what their regularisation leaves.  A depth ``d`` > 0 keeps the projected
-points closed: at ``g_N = 0`` the first-order projection would leave half of them just open, out
-of the contact problem.
+whenever one of them lies deeper than ``PROJECTION_TRIGGER`` d (the first-order projection leaves
+a point within about (its lift)^2 / R of -d, and a point of the continuous set drifts little: the
+trigger keeps the projections to the steps that land points, not to round-off).  The rows are
+those of the points of ``contact.points``: the edge points, which join and leave the contact
+problem while their element enters or leaves the wrap, get none (with them an element's stuck
+points would hold more rows than it has coordinates).  To first order in the corrections, with W
+the belt columns of the rows (``S^T m``, ``S^T t``), ``dq = M^-1 W (W^T M^-1 W)^-1 r``, the
+Delassus matrix ``W^T M^-1 W`` from the constant point compliance of the LCP
+(``c_pq (d_p . d_q)``).  The velocities, the pulleys and the arms are not moved (a
+post-stabilisation in the sense of Ascher, Chin and Reich, 1994, on the belt alone).  Impact
+points keep their penalty law.  A projection that would move a closed point farther than
+``PROJECTION_MAX_MOVE`` times its largest lift is not made (counted in
+``gap_projections_refused``): near-redundant rows amplify what their regularisation leaves.  A
+depth ``d`` > 0 keeps the projected points closed: at ``g_N = 0`` the first-order projection
+would leave half of them just open, out of the contact problem.
+
+The trigger's check evaluates the contact kinematics of every step's end state once more (the
+next step's first stage evaluates them again): 1-6 % of a step at 80 elements
+(``benchmarks/gap_projection_cost.py``).
 """
 
 from __future__ import annotations
