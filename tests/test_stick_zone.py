@@ -484,3 +484,49 @@ def test_stick_zone_of_a_free_running_belt_carries_no_friction_with_moreau_jean(
     assert sc["zone_deg"][1] > 150.0 and sc["samples"] > 100
     assert sc["ratio"] < 0.05
     assert abs(sc["f_T_mean_N_m"]) < 0.01 * sc["f_N_mean_N_m"]
+
+
+def test_window_penetration_counts_the_closed_points_of_the_window():
+    """Depths -g_N of one pulley's closed points in the window: open points, other pulleys and
+    samples outside the window do not count."""
+    import xarray as xr
+
+    from beltdrive.engine.constants import SET_IMPACT, SET_OPEN, SET_SLIDING
+    from beltdrive.report import window_penetration
+
+    time = np.array([0.0, 0.1, 0.2, 0.3])
+    gN = np.array([[-9e-3, -1e-6, -2e-6, -5e-3],   # t = 0 (outside the window): the laid belt
+                   [-1e-6, -3e-6, -4e-5, -7e-3],
+                   [2e-6, -2e-6, -1e-6, -8e-3],
+                   [-6e-6, -1e-6, -3e-6, -9e-3]])
+    sets = np.array([[SET_STICKING, SET_STICKING, SET_STICKING, SET_STICKING],
+                     [SET_STICKING, SET_SLIDING, SET_OPEN, SET_STICKING],
+                     [SET_IMPACT, SET_STICKING, SET_STICKING, SET_STICKING],
+                     [SET_STICKING, SET_STICKING, SET_STICKING, SET_STICKING]])
+    pulley = np.array([0, 0, 0, 1])[None, :].repeat(4, 0)
+    ds = xr.Dataset({"gN_m": (("time", "cp"), gN), "contact_set": (("time", "cp"), sets),
+                     "contact_pulley": (("time", "cp"), pulley)}, coords={"time": time})
+    wp = window_penetration(ds, 0, (0.05, 0.35))
+    depths = np.array([1e-6, 3e-6, -2e-6, 2e-6, 1e-6, 6e-6, 1e-6, 3e-6])  # the open -4e-5 left out
+    assert wp["samples"] == depths.size
+    assert wp["max_m"] == pytest.approx(6e-6, rel=1e-12)
+    assert wp["median_m"] == pytest.approx(np.median(depths), rel=1e-12)
+    assert wp["p99_m"] == pytest.approx(np.percentile(depths, 99.0), rel=1e-12)
+    assert window_penetration(ds, 1, (0.05, 0.35))["max_m"] == pytest.approx(9e-3, rel=1e-12)
+    assert window_penetration(ds, 2, (0.05, 0.35)) == {"max_m": None, "p99_m": None, "median_m": None,
+                                                       "samples": 0}
+
+
+def test_summary_carries_the_window_penetration(run):
+    """summary.json's per-pulley window penetration: the deepest and the median depth of the
+    closed points over the window, computed here from the samples; the stuck points of the
+    free-running belt lie within the bound of test_wrapped_points_lie_on_the_pulley_surface."""
+    ds = run.dataset().sel(time=slice(0.05, 0.1))
+    for k, name in enumerate(("driver", "driven")):
+        on = (ds["contact_pulley"].values == k) & (ds["contact_set"].values > 0)
+        depth = -ds["gN_m"].values[on]
+        pul = run.summary["pulleys"][name]
+        assert pul["window_max_penetration_m"] == pytest.approx(depth.max(), rel=1e-12)
+        assert pul["window_median_penetration_m"] == pytest.approx(np.median(depth), rel=1e-12)
+        assert 0 < pul["window_median_penetration_m"] <= pul["window_max_penetration_m"]
+        assert pul["window_max_penetration_m"] <= run.summary["contact"]["max_penetration_m"] * (1 + 1e-12)

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .engine.constants import SET_SLIDING, SET_STICKING
+from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .model import Drive, parse_drive
 from .profiles import final_value
@@ -42,7 +42,8 @@ __all__ = ["steady_report", "zones_along_wrap", "stick_friction_scatter", "span_
            "span_transverse_lines", "span_transverse_or_none", "strongest_transverse_line", "span_displacements",
            "slip_onsets", "contact_force_samples", "contact_places", "friction_by_place", "friction_scatter_parts",
            "ideal_contact_samples", "ideal_contact_of", "ideal_average_s", "largest_point_gap",
-           "ideal_stick_friction_scatter", "string_modes", "folded_frequency", "folded_string_modes", "format_report"]
+           "ideal_stick_friction_scatter", "window_penetration", "string_modes", "folded_frequency",
+           "folded_string_modes", "format_report"]
 
 #: stations along each free span where :func:`span_transverse_lines` measures, fractions of its length
 SPAN_STATIONS = (0.25, 0.5, 0.75)
@@ -93,6 +94,29 @@ def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins:
         "friction_utilisation": util.tolist(),
         "zones": zones,
     }
+
+
+def window_penetration(ds, pulley_index: int, window: tuple[float, float]) -> dict:
+    """How deep the closed contact points of one pulley lie over ``window``: over the samples of
+    the points in the contact problem (``contact_set`` not open) on that pulley, the depth
+    ``-g_N`` [m] (positive = penetration) of the deepest sample (``max_m``), the depth that 1 % of
+    the samples exceed (``p99_m``) and the median depth (``median_m``), with the number of samples.
+
+    The run's ``contact.max_penetration_m`` of ``summary.json`` is the deepest of every evaluation
+    since the start, the laid belt at t = 0 and the run-up included (a belt laid on the path
+    penetrates where an element straddles a tangent point: up to 78 um on
+    ``examples/tensioner_three_pulley.toml``); this is the steady state's (RK4's continuous set
+    keeps each point at the depth its landing left; with ``solver.gap_projection_m`` the median
+    is that depth, docs/stick_zone_friction.md, item 18).  Every value is None when the window
+    holds no closed sample of the pulley."""
+    sel = ds.sel(time=slice(window[0], window[1]))
+    on = (sel["contact_pulley"].values == pulley_index) & (sel["contact_set"].values != SET_OPEN)
+    depth = -sel["gN_m"].values[on]
+    depth = depth[np.isfinite(depth)]
+    if depth.size == 0:
+        return {"max_m": None, "p99_m": None, "median_m": None, "samples": 0}
+    return {"max_m": float(depth.max()), "p99_m": float(np.percentile(depth, 99.0)),
+            "median_m": float(np.median(depth)), "samples": int(depth.size)}
 
 
 def _bin_index(values: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -719,9 +743,11 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             rep["layout_checks_error"] = str(exc)
     zones = {}
     scatter = {}
+    rep["window_penetration"] = {}
     for k, name in enumerate(names):
         z = zones_along_wrap(ds, k, window)
         zones[name] = z["zones"]
+        rep["window_penetration"][name] = window_penetration(ds, k, window)
         scatter[name] = stick_friction_scatter(ds, k, window)
         # the same on 1 deg bins: how much of the stick->slip rise the report's bins keep (item 11)
         scatter[name]["ratio_1deg_bins"] = stick_friction_scatter(ds, k, window, bin_deg=1.0)["ratio"]
@@ -783,7 +809,7 @@ def format_report(rep: dict) -> str:
         row("speed loss (simulated)", rep["speed_loss_rad_s"], "rad/s")
         row("speed loss, creep kinematics, own tensions", rep["speed_loss_creep_kinematics_rad_s"], "rad/s")
         row("  same, small-strain (1+eps_s)/(1+eps_t)", rep["speed_loss_creep_small_strain_rad_s"], "rad/s")
-    row("max penetration", rep["max_penetration_m"], "m")
+    row("max penetration (whole run, t = 0 included)", rep["max_penetration_m"], "m")
     c = rep.get("contact") or {}
     for key in ("lcp_solves", "lcp_failures", "lcp_retries", "lcp_regularised", "lemke_calls", "max_lcp_size",
                 "max_lcp_residual"):
@@ -806,6 +832,11 @@ def format_report(rep: dict) -> str:
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
+    for name, wp in rep.get("window_penetration", {}).items():
+        if wp["samples"]:
+            lines.append(f"  penetration on {name:<29} in the window, closed points: deepest {1e6 * wp['max_m']:.3g} um, "
+                         f"1 % deeper than {1e6 * wp['p99_m']:.3g} um, median {1e6 * wp['median_m']:.3g} um "
+                         f"({wp['samples']} samples)")
     cfs = rep.get("contact_force_samples")
     if cfs and cfs["kind"] == "interval_mean" and cfs["steps"] > 1:
         mj = rep.get("integrator") == "moreau_jean"

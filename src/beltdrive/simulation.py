@@ -371,8 +371,12 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
     ``pulleys.NAME.stick_friction_scatter_ideal_ratio``, the ratio of an ideal point contact on
     the drive's mesh with samples of that kind (:func:`beltdrive.report.ideal_stick_friction_scatter`:
     creep theory's steady forces at the contact points, the floor the discretisation of the
-    stick/slip boundary leaves; None where creep theory has no steady state for the drive)."""
-    from .report import contact_force_samples, ideal_average_s, ideal_stick_friction_scatter, stick_friction_scatter
+    stick/slip boundary leaves; None where creep theory has no steady state for the drive).
+    Also ``pulleys.NAME.window_max_penetration_m`` and ``window_median_penetration_m``, the
+    deepest and the median depth of the pulley's closed points over the window
+    (:func:`beltdrive.report.window_penetration`; None without a closed sample)."""
+    from .report import (contact_force_samples, ideal_average_s, ideal_stick_friction_scatter, stick_friction_scatter,
+                         window_penetration)
 
     if ds.sizes.get("time", 0) == 0 or "contact_set" not in ds:
         return
@@ -391,6 +395,9 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
         means = sc["point_f_T_mean_N_m"]
         summary["pulleys"][name]["stick_friction_point_means_N_m"] = (
             None if means is None else [_f(v) for v in means])
+        wp = window_penetration(ds, k, window)
+        summary["pulleys"][name]["window_max_penetration_m"] = _f(wp["max_m"])
+        summary["pulleys"][name]["window_median_penetration_m"] = _f(wp["median_m"])
 
 
 def add_span_vibration(summary: dict, ds, drive: Drive | None = None, system=None) -> None:
