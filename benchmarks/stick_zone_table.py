@@ -3,7 +3,8 @@
 For each ``beltdrive run`` directory: the stick-zone friction scatter ratio and its core ratio
 (driver / driven, :func:`beltdrive.report.stick_friction_scatter`), the driver torque, the
 tension difference, the speed loss against creep kinematics (in percent), the stick/slip
-boundary of each pulley, the largest penetration and the mid-span tension's standard
+boundary of each pulley, the largest penetration (of the run, and the deepest and the median
+closed point of each pulley in the window) and the mid-span tension's standard
 deviation of each span, what the sampled contact forces are (interval means, Moreau-Jean's
 last step, RK4's forces at the sample) and the ideal point contact's ratio on the run's mesh with
 samples of that kind, from :func:`beltdrive.report.steady_report`; in the JSON rows also the
@@ -64,6 +65,9 @@ def row(run: Path) -> dict:
             "speed_loss_creep_kinematics_rad_s": r["speed_loss_creep_kinematics_rad_s"],
             "slip_starts_deg": [slip_start_deg(r["zones"][n]) for n in names],
             "max_penetration_m": r["max_penetration_m"],
+            # the steady state's (the run's counter above includes the laid belt at t = 0)
+            "window_max_penetration_m": [r["window_penetration"][n]["max_m"] for n in names],
+            "window_median_penetration_m": [r["window_penetration"][n]["median_m"] for n in names],
             "span_tension_std_N": [s["std_N"] for s in r.get("span_vibration", [])],
             "contact_force_samples": r.get("contact_force_samples")}
 
@@ -124,6 +128,11 @@ def forces_text(x: dict) -> str:
     return {"last_step": "last step", "at_sample": "at the sample"}.get(cfs.get("kind"), "-")
 
 
+def um(pair: list) -> str:
+    """Two depths [m] of the driver and the driven pulley in um, "driver / driven"."""
+    return " / ".join("-" if v is None else f"{1e6 * v:.1f}" for v in pair)
+
+
 def finished(run: Path) -> bool:
     """Whether the run's ``summary.json`` says it reached its end; prints why not otherwise."""
     status = json.loads((run / "summary.json").read_text()).get("status")
@@ -144,7 +153,8 @@ def main(argv=None) -> int:
               f"{fmt3(x['core_ratio'][1])}; torque {x['driver_torque_Nm']:.3f} N m, Tt-Ts {x['tension_difference_N']:.2f} N, "
               f"speed loss {x['speed_loss_rad_s']:.3f} rad/s ({dev:+.1f} % from creep kinematics), slip from "
               f"{x['slip_starts_deg'][0]:.0f} / {x['slip_starts_deg'][1]:.0f} deg, penetration "
-              f"{x['max_penetration_m'] * 1e6:.1f} um, span tension std {spans} N; forces {forces_text(x)}; ideal "
+              f"{x['max_penetration_m'] * 1e6:.1f} um (window: deepest {um(x['window_max_penetration_m'])}, median "
+              f"{um(x['window_median_penetration_m'])} um), span tension std {spans} N; forces {forces_text(x)}; ideal "
               f"contact {fmt3(x['ideal_ratio'][0])} / {fmt3(x['ideal_ratio'][1])}")
     return write_rows(args.json, rows)
 
