@@ -367,6 +367,13 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
     for name in ("driver", "driven"):
         assert summary["pulleys"][name]["stick_friction_scatter_ideal_ratio"] == pytest.approx(ideal[name]["ratio"],
                                                                                                rel=1e-9)
+    # and the window's penetration of each pulley, which the report prints from the samples
+    assert "max penetration (whole run, t = 0 included)" in text
+    for name in ("driver", "driven"):
+        pul = summary["pulleys"][name]
+        assert (f"penetration on {name:<29} in the window, closed points: deepest "
+                f"{1e6 * pul['window_max_penetration_m']:.3g} um") in text
+        assert f"median {1e6 * pul['window_median_penetration_m']:.3g} um" in text
 
 
 def test_the_place_means_line_splits_couple_and_mean():
