@@ -14,29 +14,25 @@ the projection moved.  The first call of each (loading or compiling its kernels)
 
 from __future__ import annotations
 
-import argparse
-import json
-import platform
-import time
+import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from stepper_timing import (ISSUE13_STEP_S, first_call_s, machine, spin_up, time_alternating,  # noqa: E402
+                            timing_parser, write_json)
+
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "cepon2009_stick_zone_rk4.toml"
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = timing_parser(__doc__, [60, 80])
     ap.add_argument("drive", nargs="?", default=str(EXAMPLE))
-    ap.add_argument("--elements", type=int, nargs="*", default=[60, 80])
     ap.add_argument("--radii", type=float, nargs=2, default=None, help="driver and driven radius [m]")
     ap.add_argument("--centre-m", type=float, default=None, help="centre distance [m] with --radii")
     ap.add_argument("--depth", type=float, default=1e-6, help="solver.gap_projection_m [m]")
-    ap.add_argument("--spin", type=float, default=0.05, help="simulated seconds from rest before the timing")
-    ap.add_argument("--steps", type=int, default=4000)
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--json", help="write the rows to this file")
     a = ap.parse_args(argv)
     from beltdrive.engine import build
     from beltdrive.engine.constants import C_GAP_PROJECTIONS
@@ -44,13 +40,12 @@ def main(argv=None) -> int:
     from beltdrive.simulation import integrated_system, stepper_of
 
     rows = []
-    default_step = {40: 5e-6, 60: 2.5e-6, 80: 1.25e-6}
     for n in a.elements:
         systems = {}
         for name, depth in (("without", None), ("gap_projection", a.depth)):
             data = tomllib.loads(Path(a.drive).read_text())
             data["belt"]["elements"] = n
-            data["solver"]["step_s"] = default_step.get(n, data["solver"]["step_s"])
+            data["solver"]["step_s"] = ISSUE13_STEP_S.get(n, data["solver"]["step_s"])
             data["solver"].pop("gap_projection_m", None)
             if depth is not None:
                 data["solver"]["gap_projection_m"] = depth
@@ -61,42 +56,25 @@ def main(argv=None) -> int:
                     data["pulleys"][1]["center_m"] = [a.centre_m, 0.0]
             drive = parse_drive(data)
             sysm = integrated_system(drive, build(drive))
-            systems[name] = (drive, sysm, stepper_of(drive, sysm))
-        h = systems["without"][0].solver.step_s
-        first, start = {}, {}
+            systems[name] = (sysm, stepper_of(drive, sysm))
+        h = systems["without"][0].drive.solver.step_s
         n_spin = int(round(a.spin / h))
-        for name, (drive, sysm, step) in systems.items():
-            s1 = sysm.copy()
-            c0 = time.perf_counter()
-            step(s1.model, s1.data, s1.y0.copy(), 0.0, h, 0, 1)
-            first[name] = time.perf_counter() - c0
-            k, y, st = step(sysm.model, sysm.data, sysm.y0.copy(), 0.0, h, 0, n_spin)
-            assert st == 0, f"{name}: the spin-up failed at step {k} (status {st})"
-            start[name] = y
-        per = {name: [] for name in systems}
-        moved = {}
-        for _ in range(a.repeats):
-            for name, (drive, sysm, step) in systems.items():
-                s2 = sysm.copy()
-                c_before = s2.data.counters[C_GAP_PROJECTIONS]
-                c0 = time.process_time()
-                k2, y2, st2 = step(s2.model, s2.data, start[name].copy(), 0.0, h, n_spin, n_spin + a.steps)
-                per[name].append((time.process_time() - c0) / a.steps * 1e6)
-                assert st2 == 0
-                moved[name] = float(s2.data.counters[C_GAP_PROJECTIONS] - c_before) / a.steps
+        first = {name: first_call_s(sysm, step, h) for name, (sysm, step) in systems.items()}
+        runs = {name: (sysm, step, spin_up(sysm, step, h, n_spin)) for name, (sysm, step) in systems.items()}
+        per, ends = time_alternating(runs, h, n_spin, a.steps, a.repeats)
+        moved = {name: float(ends[-1][name][0].counters[C_GAP_PROJECTIONS] - sysm.data.counters[C_GAP_PROJECTIONS])
+                 / a.steps for name, (sysm, _) in systems.items()}
         med = {name: float(np.median(v)) for name, v in per.items()}
         row = {"drive": a.drive, "elements": n, "radii_m": a.radii, "step_s": h, "steps": a.steps,
                "repeats": a.repeats, "spin_s": a.spin, "depth_m": a.depth, "cpu_us_per_step": per,
                "median_us_per_step": med, "ratio_projection_to_without": med["gap_projection"] / med["without"],
-               "share_of_steps_projected": moved["gap_projection"], "first_call_s": first,
-               "machine": platform.processor() or platform.machine()}
+               "share_of_steps_projected": moved["gap_projection"], "first_call_s": first, "machine": machine()}
         rows.append(row)
         print(f"{n} elements{' R ' + str(a.radii) if a.radii else ''}: without {med['without']:.1f} us/step, "
               f"with the projection {med['gap_projection']:.1f} us/step (x{row['ratio_projection_to_without']:.3f}; "
               f"{100 * moved['gap_projection']:.0f} % of the steps projected; medians of {a.repeats}, processor "
               f"time); first calls {first['without']:.2f} / {first['gap_projection']:.2f} s")
-    if a.json:
-        Path(a.json).write_text(json.dumps(rows, indent=1) + "\n")
+    write_json(a.json, rows)
     return 0
 
 
