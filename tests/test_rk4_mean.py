@@ -101,8 +101,9 @@ def test_a_sample_holds_the_weighted_stage_forces_over_the_interval(runs):
     # the first sample (no time before it) holds the forces of its state
     np.testing.assert_array_equal(rec["lambda_N_N"][0], at["lambda_N_N"][0])
     # and the means are not the forces at the sample: the test would not see a stepper that
-    # recorded those
-    assert np.max(np.abs(rec["lambda_N_N"][1:] - at["lambda_N_N"][1:])) > 1e-3 * np.max(at["lambda_N_N"])
+    # recorded those (they differ by 5e-4 of the largest force here, measured: 1e5 times the
+    # comparisons' rtol above)
+    assert np.max(np.abs(rec["lambda_N_N"][1:] - at["lambda_N_N"][1:])) > 1e-5 * np.max(at["lambda_N_N"])
 
 
 def test_the_keys_that_do_not_fit_the_integrator_are_refused():

@@ -62,6 +62,11 @@ SET_OPEN, SET_IMPACT, SET_SLIDING, SET_STICKING = 0, 1, 2, 3
 #: a node is on a pulley when its gap is below this fraction of L^2/(2R) (the gap of a node one
 #: element away from a tangent point): far above interpolation and penetration gaps
 EDGE_GAP_FRACTION = 0.01
+#: a contact point is closed when its gap is at most this [m], not at most 0: the belt laid on
+#: the path has its nodes on a pulley's arc at gaps of +-1e-17 m (rounding), where a node point
+#: of an element entering or leaving the pulley is active, and engine, oracle (and two machines)
+#: would decide that tie by the last bit of the gap; 1e-12 m is far below any gap that matters
+CLOSED_GAP_M = 1e-12
 #: a member of I_H is sticking when |lambda_T| < mu0 lambda_N (1 - STICK_MARGIN) (else saturated)
 STICK_MARGIN = 1e-9
 #: velocity tolerances default to this fraction of the reference belt speed

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from .belt import add_point_force
-from .constants import EDGE_GAP_FRACTION, JIT, SET_IMPACT, SET_SLIDING, SET_STICKING, STICK_MARGIN
+from .constants import CLOSED_GAP_M, EDGE_GAP_FRACTION, JIT, SET_IMPACT, SET_SLIDING, SET_STICKING, STICK_MARGIN
 
 __all__ = ["Kinematics", "ContactForces", "contact_kinematics", "contact_apply", "no_kinematics"]
 
@@ -87,7 +87,8 @@ def contact_kinematics(contact, pulleys, bodies, bs, E, Ed):
 
     A point is active when it is listed in ``contact.points``, or lies on an element entering or
     leaving a pulley (one node on it, the other off it; a node is on when its gap is below
-    ``EDGE_GAP_FRACTION`` L^2/(2R)).  Each point is paired with its nearest pulley.
+    ``EDGE_GAP_FRACTION`` L^2/(2R)).  Each point is paired with its nearest pulley; it is closed
+    when its gap is at most ``CLOSED_GAP_M`` (1e-12 m, not 0: the laid belt's ties).
     """
     elem = contact.elem
     S4 = contact.S4
@@ -159,12 +160,12 @@ def contact_kinematics(contact, pulleys, bodies, bs, E, Ed):
         j = elem[p]
         a = always[p] or edge[j] or (first_pt[p] and edge[(j - 1 + n) % n])
         active[p] = a
-        if a and g_all[p] <= 0.0:
+        if a and g_all[p] <= CLOSED_GAP_M:
             cnt += 1
     idx = np.empty(cnt, dtype=np.int64)
     c = 0
     for p in range(P):
-        if active[p] and g_all[p] <= 0.0:
+        if active[p] and g_all[p] <= CLOSED_GAP_M:
             idx[c] = p
             c += 1
     kk = np.empty(cnt, dtype=np.int64)

@@ -68,7 +68,7 @@ import numpy as np
 
 from ..element import expand, shape, shape_dx
 from ..engine.build import _velocity_tolerances, contact_points, model_step_of
-from ..engine.constants import CHECK_TOL, EDGE_GAP_FRACTION, LCP_REGULARISATION, SET_IMPACT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
+from ..engine.constants import CHECK_TOL, CLOSED_GAP_M, EDGE_GAP_FRACTION, LCP_REGULARISATION, SET_IMPACT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from ..engine.integrate import SimulationError
 from ..engine.lcp.lemke import spread_covering
 from .lcp import _finish as lcp_finish
@@ -209,7 +209,7 @@ class ContactModel:
         g_all = np.linalg.norm(d_all, axis=2) - pul.radius[None, :]
         k_near = np.argmin(g_all, axis=1)
         g = g_all[np.arange(len(r)), k_near]
-        closed = g <= 0.0
+        closed = g <= CLOSED_GAP_M  # not 0: the laid belt's ties (engine.constants)
         # Elements entering or leaving a pulley: one node on the pulley, the other off it.  A node
         # counts as on when its gap is below delta = 0.01 L^2/(2R), 1 % of the gap of a node one
         # element away from the tangent point: far above the micrometre gaps of a wrapped belt
