@@ -374,6 +374,11 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
         assert (f"penetration on {name:<29} in the window, closed points: deepest "
                 f"{1e6 * pul['window_max_penetration_m']:.3g} um") in text
         assert f"median {1e6 * pul['window_median_penetration_m']:.3g} um" in text
+    # the speed loss's drift between the window's halves, from the pulleys' (equal radii)
+    pd = summary["pulleys"]
+    drift = pd["driver"]["omega_window_drift_rad_s"] - pd["driven"]["omega_window_drift_rad_s"]
+    line = next(ln for ln in text.splitlines() if "speed loss drift (2nd - 1st half of window)" in ln)
+    assert f"{drift:.6g} rad/s" in line
 
 
 def test_the_place_means_line_splits_couple_and_mean():

@@ -343,7 +343,33 @@ def test_run_takes_a_tensioner_and_report_prints_the_layout_checks(tmp_path, cap
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds["arm_angle_rad"].dims == ("time", "tensioner") and ds["arm_angle_rad"].attrs["units"] == "rad"
         assert list(ds["tensioner"].values) == ["tensioner"]
+        # the window's drift: the mean speed over its second half minus that over its first (the
+        # window's middle, 4.5 ms, falls between the 1 ms samples: 5-6 ms minus 3-4 ms)
+        t = ds["time"].values
+        om = ds["omega_rad_s"].values
+        first = om[(t >= 0.003 - 1e-12) & (t <= 0.0045)].mean(axis=0)
+        second = om[(t > 0.0045) & (t <= 0.006 + 1e-12)].mean(axis=0)
+        for k, name in enumerate(ds["pulley"].values):
+            assert summary["pulleys"][str(name)]["omega_window_drift_rad_s"] == pytest.approx(
+                second[k] - first[k], rel=1e-12, abs=1e-12)
     capsys.readouterr()
     assert beltdrive_main(["report", str(out)]) == 0
     text = capsys.readouterr().out
     assert "steady-state checks: tensioner_three_pulley" in text and "tensioner tensioner: arm angle" in text
+    # 6 ms after the start the driven pulley is still spinning up: the report says so
+    assert summary["pulleys"]["driven"]["omega_window_drift_rad_s"] > 0.0
+    assert "the window is not steady: the speed loss of " in text and "driven" in text.split("the window is not steady")[1]
+
+
+def test_window_steady_holds_the_drift_to_the_speed_loss_checks_tolerance():
+    """A drift of the window's speed up to LIMITS["speed_loss"] of the loss is steady, beyond it
+    not; where the loss is about zero the floor of 1e-4 of the speed holds instead; no drift
+    recorded: None."""
+    from beltdrive.layout_checks import STEADY_SPEED_FLOOR, window_steady
+
+    tol = LIMITS["speed_loss"] * 2.0
+    assert window_steady(0.99 * tol, 2.0, 100.0) is True
+    assert window_steady(-1.01 * tol, -2.0, 100.0) is False
+    assert window_steady(0.99 * STEADY_SPEED_FLOOR * 100.0, 0.0, -100.0) is True
+    assert window_steady(1.01 * STEADY_SPEED_FLOOR * 100.0, 0.0, -100.0) is False
+    assert window_steady(None, 2.0, 100.0) is None

@@ -58,14 +58,32 @@ import numpy as np
 
 from .analytic import stretch_from_tension
 
-__all__ = ["LIMITS", "SMALL_TORQUE_FRACTION", "steady_checks", "format_checks", "held_arm_drive", "arm_centre",
-           "window_summary", "staged_sample"]
+__all__ = ["LIMITS", "SMALL_TORQUE_FRACTION", "STEADY_SPEED_FLOOR", "window_steady", "steady_checks", "format_checks",
+           "held_arm_drive", "arm_centre", "window_summary", "staged_sample"]
 
 #: the issue's tolerances: torque 1 %, speed loss 3 %, arm balance 1 %, spans 1 %
 LIMITS = {"torque": 0.01, "speed_loss": 0.03, "arm_balance": 0.01, "span": 0.01}
 #: a pulley whose torque is below this fraction of the largest has its torque error taken relative
 #: to the largest
 SMALL_TORQUE_FRACTION = 0.05
+#: the least drift of a pulley's speed over the window, relative to the speed, that counts as
+#: unsteady where the speed loss is about zero (an unloaded idler, a drive without load)
+STEADY_SPEED_FLOOR = 1e-4
+
+
+def window_steady(drift_rad_s: float | None, speed_loss_rad_s: float, omega_rad_s: float) -> bool | None:
+    """Whether a pulley's speed is steady enough over the averaging window for the speed-loss
+    check: the drift of its speed loss ``drift_rad_s`` (from ``omega_window_drift_rad_s`` of
+    ``summary.json``, the mean speed over the window's second half minus that over its first
+    half, of the pulley and of the driver) must not exceed the check's own tolerance, :data:`LIMITS` ``["speed_loss"]`` times the speed loss it is checked against
+    (nor :data:`STEADY_SPEED_FLOOR` times the speed, where the loss is about zero).  A larger
+    drift (a transient still decaying, a slow oscillation the window does not hold whole
+    periods of) moves the window's mean by more than the check allows.  None where the summary
+    has no drift (a run written before it was recorded)."""
+    if drift_rad_s is None:
+        return None
+    tol = max(LIMITS["speed_loss"] * abs(speed_loss_rad_s), STEADY_SPEED_FLOOR * abs(omega_rad_s))
+    return bool(abs(drift_rad_s) <= tol)
 
 
 def arm_centre(pulley, phi: float) -> np.ndarray:
@@ -162,10 +180,15 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
         loss_sim = v_d / R[i] - abs(om[i])
         loss_rigid = v_d / R[i] * (1.0 - lam_in[i] / lam_in[d])
         loss_kin = v_d / R[i] - abs(om[d]) * (R[d] + g[d]) / (R[i] + g[i]) * lam_in[i] / lam_in[d]
+        # the drift of the loss between the window's halves (of the loss, from the pulley's and the driver's)
+        dd, di = pul[names[d]].get("omega_window_drift_rad_s"), pul[nm].get("omega_window_drift_rad_s")
+        drift = (float(np.sign(om[d]) * dd * R[d] / R[i] - np.sign(om[i]) * di)
+                 if dd is not None and di is not None else None)
         speeds.append({"pulley": nm, "omega_rad_s": float(om[i]), "speed_loss_rad_s": float(loss_sim),
                        "speed_loss_creep_rad_s": float(loss_kin), "speed_loss_creep_rigid_rad_s": float(loss_rigid),
                        "stick_gap_mean_m": float(g[i]) if with_gap else None,
                        "error": _rel(loss_sim, loss_kin), "error_rigid": _rel(loss_sim, loss_rigid),
+                       "speed_loss_window_drift_rad_s": drift, "window_steady": window_steady(drift, loss_kin, om[i]),
                        "required": route[i].drive.kind in ("torque", "speed_torque")})
 
     # tensioner arms
@@ -223,6 +246,9 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
     # with dry friction, is reported only: the length closure it then rests on is the most
     # sensitive to the belt's length)
     out["passed"] = bool(all(out["max_error"][k] <= LIMITS[k] for k in ("torque", "speed_loss", "arm_balance", "span")))
+    # the pulleys whose speed drifts over the window by more than the speed-loss check's tolerance:
+    # there the check (passed or not) says more of the window than of the steady state
+    out["unsteady"] = [r["pulley"] for r in speeds if r["window_steady"] is False]
     return out
 
 
@@ -238,8 +264,13 @@ def format_checks(c: dict) -> str:
     L.append(f"  {'pulley':<12s}{'omega':>12s}{'loss run':>12s}{'loss creep':>12s}{'error':>11s}   (limit "
              f"{100 * lim['speed_loss']:g} %)")
     for r in c["speeds"]:
+        drift = r.get("speed_loss_window_drift_rad_s")
+        unsteady = (f"   not steady: its loss drifts {drift:+.3g} rad/s between the window's halves "
+                    f"({pc(abs(drift) / abs(r['speed_loss_creep_rad_s'])).strip() if r['speed_loss_creep_rad_s'] else '-'}"
+                    " of the loss)" if r.get("window_steady") is False else "")
         L.append(f"  {r['pulley'][:12]:<12s}{r['omega_rad_s']:>12.5g}{r['speed_loss_rad_s']:>12.5g}"
-                 f"{r['speed_loss_creep_rad_s']:>12.5g}{pc(r['error']):>11s}" + ("" if r["required"] else "   (not loaded)"))
+                 f"{r['speed_loss_creep_rad_s']:>12.5g}{pc(r['error']):>11s}" + ("" if r["required"] else "   (not loaded)")
+                 + unsteady)
     for r in c["tensioners"]:
         L.append(f"  tensioner {r['pulley']}: arm angle {math.degrees(r['arm_angle_rad']):.4f} deg (analytic "
                  + (f"{math.degrees(r['arm_angle_analytic_rad']):.4f}" if r["arm_angle_analytic_rad"] is not None else "-")
@@ -262,6 +293,10 @@ def format_checks(c: dict) -> str:
             L.append(f"  {(r['from'] + ' -> ' + r['to'])[:28]:<28s}{r['tension_N']:>10.2f}{r['analytic_N']:>12.2f}"
                      f"{pc(r['error']):>11s}")
     L.append(f"  all checks within their limits: {'yes' if c['passed'] else 'NO'}")
+    if c.get("unsteady"):
+        L.append(f"  the window is not steady: the speed loss of {', '.join(c['unsteady'])} drifts between its halves by "
+                 f"more than {100 * lim['speed_loss']:g} % of creep kinematics' (summary.json: omega_window_drift_rad_s); "
+                 "the speed-loss check needs a longer run or a later output.window_s")
     return "\n".join(L)
 
 
@@ -336,10 +371,14 @@ def window_summary(system, t0: float, y0: np.ndarray, duration: float, interval_
     # the mean speed over the window from the angles at its ends (exact, where a mean of sampled
     # speeds scatters with the pulleys' torsional vibration)
     th = rec.data["theta_rad"]
-    om = (th[-1] - th[0]) / (rec.times[-1] - rec.times[0])
+    ts = rec.times
+    om = (th[-1] - th[0]) / (ts[-1] - ts[0])
+    m = len(ts) // 2  # the same from the angles over each half (the window's drift)
+    drift = (th[-1] - th[m]) / (ts[-1] - ts[m]) - (th[m] - th[0]) / (ts[m] - ts[0])
     tq = rec.window_mean("drive_torque_Nm", window)
     summary = {"window_s": [t0, t0 + duration], "t_end_s": res.t, "samples": len(rec.times),
-               "pulleys": {name: {"omega_mean_rad_s": float(om[k]), "torque_mean_Nm": float(tq[k])}
+               "pulleys": {name: {"omega_mean_rad_s": float(om[k]), "omega_window_drift_rad_s": float(drift[k]),
+                                  "torque_mean_Nm": float(tq[k])}
                            for k, name in enumerate(system.names)}}
     extra = contact_summary(system, rec, window)
     for name, vals in extra.pop("pulleys").items():

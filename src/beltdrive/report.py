@@ -32,6 +32,7 @@ import numpy as np
 
 from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
+from .layout_checks import LIMITS, window_steady
 from .model import Drive, parse_drive
 from .profiles import final_value
 
@@ -720,7 +721,12 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         loss_kin = om[names[a]] * Ra / Rb - om_b_kin
         loss_lin = om[names[a]] * Ra / Rb - om_b_lin
         load = abs(drive.pulleys[b].drive.profile and final_value(drive.pulleys[b].drive.profile))
+        # the drift of the speed loss over the window (second half's mean minus the first's)
+        da, db = (summary["pulleys"][n].get("omega_window_drift_rad_s") for n in (names[a], names[b]))
+        loss_drift = da * Ra / Rb - db if da is not None and db is not None else None
         rep.update({
+            "speed_loss_window_drift_rad_s": loss_drift,
+            "window_steady": window_steady(loss_drift, loss_kin, om[names[b]]),
             "driver": names[a], "driven": names[b],
             "driver_torque_mean_Nm": tq[names[a]],
             "driven_load_Nm": load,
@@ -809,6 +815,12 @@ def format_report(rep: dict) -> str:
         row("speed loss (simulated)", rep["speed_loss_rad_s"], "rad/s")
         row("speed loss, creep kinematics, own tensions", rep["speed_loss_creep_kinematics_rad_s"], "rad/s")
         row("  same, small-strain (1+eps_s)/(1+eps_t)", rep["speed_loss_creep_small_strain_rad_s"], "rad/s")
+        if rep.get("speed_loss_window_drift_rad_s") is not None:
+            row("speed loss drift (2nd - 1st half of window)", rep["speed_loss_window_drift_rad_s"], "rad/s")
+            if rep.get("window_steady") is False:
+                lines.append(f"  the window is not steady: the speed loss drifts between its halves by more than "
+                             f"{100 * LIMITS['speed_loss']:g} % of creep kinematics' (summary.json: "
+                             "omega_window_drift_rad_s); a longer run or a later output.window_s gives its steady value")
     row("max penetration (whole run, t = 0 included)", rep["max_penetration_m"], "m")
     c = rep.get("contact") or {}
     for key in ("lcp_solves", "lcp_failures", "lcp_retries", "lcp_regularised", "lemke_calls", "max_lcp_size",

@@ -464,10 +464,17 @@ def make_summary(sysm, rec: Recorder, res: IntegrationResult, t_end: float) -> d
     window = (w0, w1)
     om = rec.window_mean("omega_rad_s", window)
     tq = rec.window_mean("drive_torque_Nm", window)
+    # the window's steadiness: the mean speed over its second half minus that over its first half
+    # (a sample at the middle counts in the first)
+    mid = 0.5 * (w0 + w1)
+    om1 = rec.window_mean("omega_rad_s", (w0, mid))
+    om2 = rec.window_mean("omega_rad_s", (mid + 1e-9, w1))
+    drift = om2 - om1 if om1 is not None and om2 is not None else None
     pulleys = {}
     for k, name in enumerate(sysm.names):
         pulleys[name] = {
             "omega_mean_rad_s": _f(om[k]) if om is not None else None,
+            "omega_window_drift_rad_s": _f(drift[k]) if drift is not None else None,
             "torque_mean_Nm": _f(tq[k]) if tq is not None else None,
         }
     ax = rec.window_mean("axial_force_N", window)
