@@ -369,11 +369,15 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
                                                                                                rel=1e-9)
     # and the window's penetration of each pulley, which the report prints from the samples
     assert "max penetration (whole run, t = 0 included)" in text
+    # (a closed point above the surface, as Moreau-Jean's lie, has a negative depth: said so)
+    depth = lambda d: f"{1e6 * d:.3g} um" if d >= 0.0 else f"{-1e6 * d:.3g} um above the surface"  # noqa: E731
     for name in ("driver", "driven"):
         pul = summary["pulleys"][name]
         assert (f"penetration on {name:<29} in the window, closed points: deepest "
-                f"{1e6 * pul['window_max_penetration_m']:.3g} um") in text
-        assert f"median {1e6 * pul['window_median_penetration_m']:.3g} um" in text
+                f"{depth(pul['window_max_penetration_m'])},") in text
+        assert f"median {depth(pul['window_median_penetration_m'])} (" in text
+    if integrator == "moreau_jean":  # measured: even its driver's deepest closed point lies 1.5 nm above the surface
+        assert summary["pulleys"]["driver"]["window_max_penetration_m"] < 0.0 and "um above the surface" in text
     # the speed loss's drift between the window's halves, from the pulleys' (equal radii)
     pd = summary["pulleys"]
     drift = pd["driver"]["omega_window_drift_rad_s"] - pd["driven"]["omega_window_drift_rad_s"]

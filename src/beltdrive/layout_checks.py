@@ -75,8 +75,9 @@ def window_steady(drift_rad_s: float | None, speed_loss_rad_s: float, omega_rad_
     """Whether a pulley's speed is steady enough over the averaging window for the speed-loss
     check: the drift of its speed loss ``drift_rad_s`` (from ``omega_window_drift_rad_s`` of
     ``summary.json``, the mean speed over the window's second half minus that over its first
-    half, of the pulley and of the driver) must not exceed the check's own tolerance, :data:`LIMITS` ``["speed_loss"]`` times the speed loss it is checked against
-    (nor :data:`STEADY_SPEED_FLOOR` times the speed, where the loss is about zero).  A larger
+    half, of the pulley and of the driver) must not exceed the check's own tolerance,
+    :data:`LIMITS` ``["speed_loss"]`` times the speed loss it is checked against (nor
+    :data:`STEADY_SPEED_FLOOR` times the speed, where the loss is about zero).  A larger
     drift (a transient still decaying, a slow oscillation the window does not hold whole
     periods of) moves the window's mean by more than the check allows.  None where the summary
     has no drift (a run written before it was recorded)."""

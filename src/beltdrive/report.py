@@ -844,10 +844,13 @@ def format_report(rep: dict) -> str:
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
+    # a depth below zero is a closed point above the surface (Moreau-Jean's points sit a fraction
+    # of a micrometre above it)
+    depth = lambda d: f"{1e6 * d:.3g} um" if d >= 0.0 else f"{-1e6 * d:.3g} um above the surface"  # noqa: E731
     for name, wp in rep.get("window_penetration", {}).items():
         if wp["samples"]:
-            lines.append(f"  penetration on {name:<29} in the window, closed points: deepest {1e6 * wp['max_m']:.3g} um, "
-                         f"1 % deeper than {1e6 * wp['p99_m']:.3g} um, median {1e6 * wp['median_m']:.3g} um "
+            lines.append(f"  penetration on {name:<29} in the window, closed points: deepest {depth(wp['max_m'])}, "
+                         f"1 % deeper than {depth(wp['p99_m'])}, median {depth(wp['median_m'])} "
                          f"({wp['samples']} samples)")
     cfs = rep.get("contact_force_samples")
     if cfs and cfs["kind"] == "interval_mean" and cfs["steps"] > 1:
