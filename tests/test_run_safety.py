@@ -428,3 +428,33 @@ def test_a_keyboard_interrupt_inside_the_run_keeps_the_chunks_and_the_last_check
     _assert_same_results(_read_all(out / "results.nc"), ref, n)
     assert simulation.simulate(drive, out_dir=out, progress=False, resume=True).success
     assert _assert_same_results(_read_all(out / "results.nc"), ref) == 0.0
+
+
+def test_a_checkpoint_leaves_out_trailing_zeros_and_reads_back_whole(tmp_path):
+    """A large 1-D data array (the LCP's caches: allocated for every possible point, mostly
+    zeros) is written without its trailing zeros and padded back on reading: the data read back
+    equal the data written, dtype and shape included; the file holds the used part only; a
+    checkpoint of the earlier format (every array whole) still reads."""
+    from beltdrive import checkpoint
+
+    n = 1_000_000
+    used = np.zeros(n)
+    used[:1000] = np.arange(1000) + 0.5
+    used[5000] = -1.0  # a stale entry beyond the used prefix is kept
+    data = {"gbuf": used, "cbuf": np.zeros(n), "memN": np.ones(7, dtype=bool), "ckey": np.arange(5000, dtype=np.int64)}
+    ck = checkpoint.Checkpoint(k=3, t=1e-4, y=np.arange(4.0), data=data, n_samples=1, h=1e-5, n_steps=9, t_end_s=1e-3,
+                               drive_sha256="a", run_sha256="b")
+    checkpoint.save(tmp_path / "c.npz", ck)
+    assert (tmp_path / "c.npz").stat().st_size < 200_000  # against 16 MB whole
+    back = checkpoint.load(tmp_path / "c.npz")
+    assert set(back.data) == set(data)
+    for k, v in data.items():
+        assert back.data[k].dtype == v.dtype and back.data[k].shape == v.shape
+        np.testing.assert_array_equal(back.data[k], v)
+    # the earlier format: no "trimmed" in the meta, every array whole
+    meta = {"format": "beltdrive-checkpoint-1", "k": 3, "t": 1e-4, "n_samples": 1, "h": 1e-5, "n_steps": 9,
+            "t_end_s": 1e-3, "drive_sha256": "a", "run_sha256": "b"}
+    with open(tmp_path / "old.npz", "wb") as f:
+        np.savez(f, meta=np.array(json.dumps(meta)), y=np.arange(4.0), **{f"data_{k}": v for k, v in data.items()})
+    old = checkpoint.load(tmp_path / "old.npz")
+    np.testing.assert_array_equal(old.data["gbuf"], used)

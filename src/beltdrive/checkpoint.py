@@ -12,7 +12,10 @@ depends on, so that ``beltdrive run DRIVE --out DIR --resume`` continues bit for
   them (``t_end_s``), the step ``h`` and the number of steps.
 
 It is written to a temporary file, flushed to disk and renamed, so that ``checkpoint.npz`` is
-always a whole checkpoint.  ``DIR/failure_state.npz`` (the state a failing run stopped in) has the
+always a whole checkpoint.  A large 1-D data array is written without its trailing zeros (its
+length in ``meta["trimmed"]``) and padded back on reading: the LCP's caches are allocated for
+every possible contact point (4 P^2 and ``LCP_CACHE_SLOTS`` P^2 numbers, 151 MB at 384
+elements) and mostly unused (a Moreau-Jean run does not use them at all).  ``DIR/failure_state.npz`` (the state a failing run stopped in) has the
 same layout plus ``failure_kind`` and ``failure_message``: :func:`load` reads both.
 """
 
@@ -33,7 +36,11 @@ __all__ = ["CHECKPOINT", "FAILURE_STATE", "FORMAT", "ResumeError", "Checkpoint",
 
 CHECKPOINT = "checkpoint.npz"
 FAILURE_STATE = "failure_state.npz"
-FORMAT = "beltdrive-checkpoint-1"
+FORMAT = "beltdrive-checkpoint-2"
+#: the formats :func:`load` reads (1: every data array whole)
+READABLE_FORMATS = ("beltdrive-checkpoint-1", FORMAT)
+#: 1-D data arrays of at least this many entries are written without their trailing zeros
+TRIM_MIN_SIZE = 4096
 #: drive-file keys that do not change the run (left out of the drive's hash)
 NOT_HASHED = {"solver": ("progress",), "output": ("chunk_samples", "checkpoint_interval_s")}
 
@@ -109,7 +116,17 @@ def save(path: str | Path, ck: Checkpoint) -> None:
             "t_end_s": ck.t_end_s, "drive_sha256": ck.drive_sha256, "run_sha256": ck.run_sha256,
             "monitor": ck.monitor, "wall_time_s": ck.wall_time_s, "resumed_from_t_s": ck.resumed_from_t_s,
             "failure_kind": ck.failure_kind, "failure_message": ck.failure_message}
-    arrays = {f"data_{k}": v for k, v in ck.data.items()}
+    arrays, trimmed = {}, {}
+    for k, v in ck.data.items():
+        a = np.asarray(v)
+        if a.ndim == 1 and a.size >= TRIM_MIN_SIZE:
+            nz = a[::-1] != 0
+            keep = a.size - int(np.argmax(nz)) if nz.any() else 0
+            if keep < a.size:
+                trimmed[k] = int(a.size)
+                a = a[:keep]
+        arrays[f"data_{k}"] = a
+    meta["trimmed"] = trimmed
     tmp = path.with_name("." + path.name + ".partial")
     try:
         with open(tmp, "wb") as f:
@@ -132,8 +149,14 @@ def load(path: str | Path) -> Checkpoint:
             data = {k[5:]: z[k].copy() for k in z.files if k.startswith("data_")}
     except (OSError, ValueError, KeyError) as exc:
         raise ResumeError(f"{path}: not a readable checkpoint ({exc})") from None
-    if meta.get("format") != FORMAT:
+    if meta.get("format") not in READABLE_FORMATS:
         raise ResumeError(f"{path}: unknown checkpoint format {meta.get('format')!r} (expected {FORMAT})")
+    for k, n in (meta.get("trimmed") or {}).items():  # the trailing zeros save() left out
+        if k not in data or data[k].ndim != 1 or data[k].size > int(n):
+            raise ResumeError(f"{path}: not a readable checkpoint (data field {k} does not fit its length {n})")
+        a = np.zeros(int(n), dtype=data[k].dtype)
+        a[:data[k].size] = data[k]
+        data[k] = a
     return Checkpoint(k=int(meta["k"]), t=float(meta["t"]), y=y, data=data, n_samples=int(meta["n_samples"]),
                       h=float(meta["h"]), n_steps=int(meta["n_steps"]), t_end_s=float(meta["t_end_s"]),
                       drive_sha256=meta["drive_sha256"], run_sha256=meta["run_sha256"],
