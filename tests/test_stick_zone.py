@@ -383,6 +383,12 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
     drift = pd["driver"]["omega_window_drift_rad_s"] - pd["driven"]["omega_window_drift_rad_s"]
     line = next(ln for ln in text.splitlines() if "speed loss drift (2nd - 1st half of window)" in ln)
     assert f"{drift:.6g} rad/s" in line
+    # creep kinematics with the belt's bending stiffness: the layout theory's number
+    from beltdrive.layout_checks import steady_checks
+
+    bend = steady_checks(_paper_drive(20, **solver), summary)["speeds"][0]["speed_loss_creep_rad_s"]
+    line = next(ln for ln in text.splitlines() if "same, with bending stiffness (layout theory)" in ln)
+    assert f"{bend:.6g} rad/s" in line
 
 
 def test_the_place_means_line_splits_couple_and_mean():

@@ -30,9 +30,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .analytic import AnalyticError
 from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
-from .layout_checks import LIMITS, window_steady
+from .layout_checks import LIMITS, steady_checks, window_steady
 from .model import Drive, parse_drive
 from .profiles import final_value
 
@@ -320,7 +321,7 @@ def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
     ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has no
     steady state for (not an open two-pulley drive with one speed and one torque, or gross
     slip)."""
-    from .analytic import AnalyticError, steady_state_from_drive
+    from .analytic import steady_state_from_drive
 
     try:
         ss = steady_state_from_drive(drive)
@@ -724,7 +725,16 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         # the drift of the speed loss over the window (second half's mean minus the first's)
         da, db = (summary["pulleys"][n].get("omega_window_drift_rad_s") for n in (names[a], names[b]))
         loss_drift = da * Ra / Rb - db if da is not None and db is not None else None
+        # the same kinematics with the belt's bending stiffness (the layout theory's wrap force
+        # N = S - 3 lam^3 EI / (2 R^2) on each stick arc; beltdrive.layout_checks), which the
+        # two-pulley theory leaves out: it matters where the radii differ and the belt is stiff
+        try:
+            loss_bend = steady_checks(drive, summary)["speeds"][0]["speed_loss_creep_rad_s"] \
+                if drive.belt.inertia_m4 > 0.0 else None
+        except (AnalyticError, KeyError, ValueError):  # no steady state of the layout theory
+            loss_bend = None
         rep.update({
+            "speed_loss_creep_bending_rad_s": loss_bend,
             "speed_loss_window_drift_rad_s": loss_drift,
             "window_steady": window_steady(loss_drift, loss_kin, om[names[b]]),
             "driver": names[a], "driven": names[b],
@@ -740,9 +750,6 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     rep["max_penetration_m"] = (summary.get("contact") or {}).get("max_penetration_m")
     if spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok":
         # any other layout: the steady-state checks against creep theory (beltdrive analytic)
-        from .analytic import AnalyticError
-        from .layout_checks import steady_checks
-
         try:
             rep["layout_checks"] = steady_checks(drive, summary)
         except (AnalyticError, KeyError, ValueError) as exc:  # no analytic steady state for it
@@ -815,6 +822,8 @@ def format_report(rep: dict) -> str:
         row("speed loss (simulated)", rep["speed_loss_rad_s"], "rad/s")
         row("speed loss, creep kinematics, own tensions", rep["speed_loss_creep_kinematics_rad_s"], "rad/s")
         row("  same, small-strain (1+eps_s)/(1+eps_t)", rep["speed_loss_creep_small_strain_rad_s"], "rad/s")
+        if rep.get("speed_loss_creep_bending_rad_s") is not None:
+            row("  same, with bending stiffness (layout theory)", rep["speed_loss_creep_bending_rad_s"], "rad/s")
         if rep.get("speed_loss_window_drift_rad_s") is not None:
             row("speed loss drift (2nd - 1st half of window)", rep["speed_loss_window_drift_rad_s"], "rad/s")
             if rep.get("window_steady") is False:
