@@ -378,6 +378,7 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
         assert f"median {depth(pul['window_median_penetration_m'])} (" in text
     if integrator == "moreau_jean":  # measured: even its driver's deepest closed point lies 1.5 nm above the surface
         assert summary["pulleys"]["driver"]["window_max_penetration_m"] < 0.0 and "um above the surface" in text
+    assert "gross slip" not in text  # the paper's load is within the belt's capacity
     # the speed loss's drift between the window's halves, from the pulleys' (equal radii)
     pd = summary["pulleys"]
     drift = pd["driver"]["omega_window_drift_rad_s"] - pd["driven"]["omega_window_drift_rad_s"]
@@ -389,6 +390,32 @@ def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys
     bend = steady_checks(_paper_drive(20, **solver), summary)["speeds"][0]["speed_loss_creep_rad_s"]
     line = next(ln for ln in text.splitlines() if "same, with bending stiffness (layout theory)" in ln)
     assert f"{bend:.6g} rad/s" in line
+
+
+def test_report_says_gross_slip_when_the_load_exceeds_the_capacity(tmp_path, capsys):
+    """The paper's drive (20 elements) with a load of 150 N m, beyond the 98 N m creep theory
+    gives the belt: the report says so with the capacity of ``beltdrive analytic``, and names the
+    pulleys whose wrap held no sticking sample in the window (the load ramps up in 5 ms; the
+    window is 10-20 ms)."""
+    from beltdrive.analytic import GrossSlip, steady_state_from_drive
+    from beltdrive.cli import main
+    from beltdrive.toml_writer import drive_toml
+
+    drive = _paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)
+    d = drive.model_dump(mode="json", exclude_none=True)
+    d["pulleys"][1]["drive"]["profile"].update(value=-150.0, ramp_time_s=0.005)
+    drive = parse_drive(d, name="overload")
+    with pytest.raises(GrossSlip) as exc:
+        steady_state_from_drive(drive)
+    path = tmp_path / "overload.toml"
+    path.write_text(drive_toml(drive))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["report", str(tmp_path / "out")]) == 0
+    text = capsys.readouterr().out
+    line = next(ln for ln in text.splitlines() if ln.startswith("  gross slip: "))
+    assert f"the load 150 N m exceeds the belt's torque capacity {exc.value.capacity_Nm:.4g} N m" in line
+    assert "the belt slides over the whole wrap of" in line and "driven" in line.split("whole wrap of")[1]
 
 
 def test_the_place_means_line_splits_couple_and_mean():

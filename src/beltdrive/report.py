@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .analytic import AnalyticError
+from .analytic import AnalyticError, GrossSlip, steady_state_from_drive
 from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .layout_checks import LIMITS, steady_checks, window_steady
@@ -321,7 +321,6 @@ def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
     ``stick_arc_deg``.  None for a drive :func:`beltdrive.analytic.steady_state_from_drive` has no
     steady state for (not an open two-pulley drive with one speed and one torque, or gross
     slip)."""
-    from .analytic import steady_state_from_drive
 
     try:
         ss = steady_state_from_drive(drive)
@@ -733,6 +732,13 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
                 if drive.belt.inertia_m4 > 0.0 else None
         except (AnalyticError, KeyError, ValueError):  # no steady state of the layout theory
             loss_bend = None
+        # creep theory's word on the load: beyond the belt's torque capacity the drive slips grossly
+        try:
+            steady_state_from_drive(drive)
+        except GrossSlip as exc:
+            rep["gross_slip"] = {"required_Nm": exc.required_Nm, "capacity_Nm": exc.capacity_Nm, "pulley": exc.pulley}
+        except (AnalyticError, KeyError, ValueError):
+            pass
         rep.update({
             "speed_loss_creep_bending_rad_s": loss_bend,
             "speed_loss_window_drift_rad_s": loss_drift,
@@ -774,6 +780,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         scatter[name]["ideal_ratio"] = ideal[name]["ratio"] if ideal else None
         scatter[name]["ideal_average_s"] = average
     rep["zones"] = zones
+    # the pulleys whose wrap held no sticking sample in the window: the belt slides over all of it
+    rep["sliding_whole_wrap"] = [n for n, zs in zones.items() if zs and not any(z[0] == "stick" for z in zs)]
     rep["stick_friction_scatter"] = scatter
     rep["contact_force_samples"] = cfs
     rep["integrator"] = drive.solver.integrator
@@ -853,6 +861,13 @@ def format_report(rep: dict) -> str:
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
+    if rep.get("sliding_whole_wrap") or rep.get("gross_slip"):
+        gs = rep.get("gross_slip")
+        why = (f"the load {gs['required_Nm']:.4g} N m exceeds the belt's torque capacity {gs['capacity_Nm']:.4g} N m "
+               "(creep theory, beltdrive analytic)" if gs else "")
+        where = (f"the belt slides over the whole wrap of {', '.join(rep['sliding_whole_wrap'])} in the window"
+                 if rep.get("sliding_whole_wrap") else "")
+        lines.append("  gross slip: " + "; ".join(x for x in (why, where) if x))
     # a depth below zero is a closed point above the surface (Moreau-Jean's points sit a fraction
     # of a micrometre above it)
     depth = lambda d: f"{1e6 * d:.3g} um" if d >= 0.0 else f"{-1e6 * d:.3g} um above the surface"  # noqa: E731
