@@ -418,6 +418,48 @@ def test_report_says_gross_slip_when_the_load_exceeds_the_capacity(tmp_path, cap
     assert "the belt slides over the whole wrap of" in line and "driven" in line.split("whole wrap of")[1]
 
 
+def test_report_of_a_belt_running_against_its_route_mirrors_the_forward_run(tmp_path, capsys):
+    """The paper's drive (20 elements, 20 ms) turned the other way (driver -60 rad/s, load
+    +45 N m): the belt runs against its route; the report says so and takes the spans in the
+    running direction, so that its creep kinematics are the forward run's with the sign turned."""
+    from beltdrive.cli import main
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    reps = {}
+    for sign in (1.0, -1.0):
+        drive = _paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)
+        d = drive.model_dump(mode="json", exclude_none=True)
+        for p in d["pulleys"]:
+            p["drive"]["profile"]["value"] *= sign
+        path = tmp_path / f"d{sign:+.0f}.toml"
+        path.write_text(drive_toml(parse_drive(d, name="paper")))
+        out = tmp_path / f"out{sign:+.0f}"
+        assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+        capsys.readouterr()
+        assert main(["report", str(out)]) == 0
+        reps[sign] = (steady_report(out), capsys.readouterr().out)
+    fwd, rev = reps[1.0][0], reps[-1.0][0]
+    assert fwd["runs_against_route"] is None and "runs against its route" not in reps[1.0][1]
+    assert rev["runs_against_route"]["pulley"] == "driver" and rev["runs_against_route"]["omega_rad_s"] < 0.0
+    assert "the belt runs against its route (driver turns at" in reps[-1.0][1]
+    # creep kinematics from the span arriving at each pulley in the running direction: in the
+    # reversed run the span that leaves it along the route
+    from beltdrive.geometry import stretch_from_tension
+
+    EA = 1.0e8 * 1.0e-4
+    for sign, (rep, _) in reps.items():
+        spans = json.loads((tmp_path / f"out{sign:+.0f}" / "summary.json").read_text())["spans"]
+        T = {(sp["to"] if sign > 0 else sp["from"]): sp["tension_mean_N"] for sp in spans}
+        om = json.loads((tmp_path / f"out{sign:+.0f}" / "summary.json").read_text())["pulleys"]["driver"][
+            "omega_mean_rad_s"]
+        loss = om * (1.0 - stretch_from_tension(EA, T["driven"]) / stretch_from_tension(EA, T["driver"]))
+        assert rep["speed_loss_creep_kinematics_rad_s"] == pytest.approx(loss, rel=1e-12)
+    # and the two runs mirror each other: 0.0268 and -0.0264 rad/s after 20 ms of spin-up
+    # (measured; the spans taken the route's way round would give the reversed run a positive one)
+    assert rev["speed_loss_creep_kinematics_rad_s"] == pytest.approx(-fwd["speed_loss_creep_kinematics_rad_s"], rel=0.05)
+
+
 def test_the_place_means_line_splits_couple_and_mean():
     """Two places of one sign are a mean friction with a smaller couple, not a couple alone."""
     from beltdrive.report import place_means_line

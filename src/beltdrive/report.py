@@ -704,13 +704,23 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
                  "contact": summary.get("contact"), "performance": summary["performance"]}
     spans = summary.get("spans", [])
     speed = [i for i, p in enumerate(pul) if p.drive.kind == "speed"]
+    # the belt runs along its route (counterclockwise around the layout) when the speed-driven
+    # pulley turns with it: counterclockwise on an inner wrap, clockwise on a back wrap
+    against = None
+    if speed:
+        p0 = pul[speed[0]]
+        om0 = summary["pulleys"][p0.name].get("omega_mean_rad_s") or 0.0
+        if om0 * p0.side < 0.0:
+            against = {"pulley": p0.name, "omega_rad_s": om0}
+    rep["runs_against_route"] = against
     if len(pul) == 2 and len(speed) == 1 and len(spans) == 2:
         a = speed[0]
         b = 1 - a
         om = {n: summary["pulleys"][n]["omega_mean_rad_s"] for n in names}
         tq = {n: summary["pulleys"][n]["torque_mean_Nm"] for n in names}
-        # span arriving at each pulley
-        arriving = {s["to"]: s["tension_mean_N"] for s in spans}
+        # span arriving at each pulley (in the running direction: the route's other span where the
+        # belt runs against it)
+        arriving = {(s["from"] if against else s["to"]): s["tension_mean_N"] for s in spans}
         T_arr_a, T_arr_b = arriving[names[a]], arriving[names[b]]
         tight, slack = max(T_arr_a, T_arr_b), min(T_arr_a, T_arr_b)
         Ra, Rb = pul[a].radius_m, pul[b].radius_m
@@ -729,7 +739,7 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         # two-pulley theory leaves out: it matters where the radii differ and the belt is stiff
         try:
             loss_bend = steady_checks(drive, summary)["speeds"][0]["speed_loss_creep_rad_s"] \
-                if drive.belt.inertia_m4 > 0.0 else None
+                if drive.belt.inertia_m4 > 0.0 and not against else None
         except (AnalyticError, KeyError, ValueError):  # no steady state of the layout theory
             loss_bend = None
         # creep theory's word on the load: beyond the belt's torque capacity the drive slips grossly
@@ -754,7 +764,11 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             "speed_loss_creep_small_strain_rad_s": loss_lin,
         })
     rep["max_penetration_m"] = (summary.get("contact") or {}).get("max_penetration_m")
-    if spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok":
+    if spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok" \
+            and against:
+        rep["layout_checks_error"] = ("the belt runs against its route, which the layout theory's spans follow; "
+                                      "mirror the layout to check it")
+    elif spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok":
         # any other layout: the steady-state checks against creep theory (beltdrive analytic)
         try:
             rep["layout_checks"] = steady_checks(drive, summary)
@@ -821,6 +835,11 @@ def format_report(rep: dict) -> str:
     def row(label, value, unit="", fmt="{:.6g}"):
         lines.append(f"  {label:<44} {fmt.format(value) if value is not None else '-':>14} {unit}")
 
+    if rep.get("runs_against_route"):
+        ag = rep["runs_against_route"]
+        lines.append(f"  the belt runs against its route ({ag['pulley']} turns at {ag['omega_rad_s']:.6g} rad/s): the wrap "
+                     "angles, zones and stick-zone numbers below are measured along the route, from where the belt "
+                     "leaves each pulley; creep kinematics takes the spans in the running direction")
     if "tight_N" in rep:
         row("driver torque (mean)", rep["driver_torque_mean_Nm"], "N m")
         row("tight span tension", rep["tight_N"], "N")
