@@ -458,3 +458,41 @@ def test_a_checkpoint_leaves_out_trailing_zeros_and_reads_back_whole(tmp_path):
         np.savez(f, meta=np.array(json.dumps(meta)), y=np.arange(4.0), **{f"data_{k}": v for k, v in data.items()})
     old = checkpoint.load(tmp_path / "old.npz")
     np.testing.assert_array_equal(old.data["gbuf"], used)
+
+
+def test_a_resumed_moreau_jean_run_is_the_uninterrupted_one(tmp_path, monkeypatch):
+    """A Moreau-Jean run (the paper's drive, 20 elements, 2.5e-4 s steps, 40 ms) stopped as by
+    SIGINT at half the run and resumed from its checkpoint, whose LCP caches (which Moreau-Jean
+    leaves empty) are written without their zeros: it ends in the uninterrupted run's state,
+    bit for bit."""
+    import signal
+    import tomllib
+
+    from beltdrive import checkpoint, simulation
+    from beltdrive.model import parse_drive
+
+    data = tomllib.loads((Path(__file__).resolve().parents[1] / "examples" / "cepon2009_moreau.toml").read_text())
+    data["belt"]["elements"] = 20
+    data["solver"].update(t_end_s=0.04, output_interval_s=2e-3)
+    data["output"] = {"window_s": [0.02, 0.04]}
+    d = parse_drive(data, name="mj")
+    ref = simulation.simulate(d, out_dir=tmp_path / "ref")
+    assert ref.success
+    orig = simulation._Run.monitor
+
+    def monitor(self, k, t, y):
+        if t >= 0.02 - 1e-12:
+            self.stop.signum = signal.SIGINT
+        return orig(self, k, t, y)
+
+    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    first = simulation.simulate(d, out_dir=tmp_path / "cut")
+    assert first.summary["status"] == "interrupted"
+    monkeypatch.undo()
+    ck = np.load(tmp_path / "cut" / CHECKPOINT)
+    saved = json.loads(str(ck["meta"]))["trimmed"]
+    assert {"gbuf", "cbuf"} <= set(saved) and ck["data_gbuf"].size == 0  # written without their zeros
+    assert checkpoint.load(tmp_path / "cut" / CHECKPOINT).data["gbuf"].size == saved["gbuf"]
+    again = simulation.simulate(d, out_dir=tmp_path / "cut", resume=True)
+    assert again.success
+    np.testing.assert_array_equal(again.integration.y, ref.integration.y)
