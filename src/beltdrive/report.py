@@ -676,6 +676,18 @@ def _drive_of(ds):
     return parse_drive(json.loads(ds.attrs["drive_json"]))
 
 
+def runs_against_route(drive: Drive, summary: dict) -> dict | None:
+    """``{"pulley", "omega_rad_s"}`` of the speed-driven pulley where it turns the belt against its
+    route over the window (clockwise on an inner wrap, counterclockwise on a back wrap; the route
+    goes counterclockwise around the layout), else None.  The contact's wrap angles and f_T are
+    along the route: such a run has them from where the belt leaves each pulley."""
+    for p in drive.pulleys:
+        if p.drive.kind == "speed":
+            om = (summary.get("pulleys", {}).get(p.name) or {}).get("omega_mean_rad_s") or 0.0
+            return {"pulley": p.name, "omega_rad_s": om} if om * p.side < 0.0 else None
+    return None
+
+
 def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> dict:
     """Verification numbers of a run written by ``beltdrive run``: a two-pulley drive's tensions
     and speed loss against creep theory; any other layout (or a drive with a tensioner), the
@@ -704,14 +716,7 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
                  "contact": summary.get("contact"), "performance": summary["performance"]}
     spans = summary.get("spans", [])
     speed = [i for i, p in enumerate(pul) if p.drive.kind == "speed"]
-    # the belt runs along its route (counterclockwise around the layout) when the speed-driven
-    # pulley turns with it: counterclockwise on an inner wrap, clockwise on a back wrap
-    against = None
-    if speed:
-        p0 = pul[speed[0]]
-        om0 = summary["pulleys"][p0.name].get("omega_mean_rad_s") or 0.0
-        if om0 * p0.side < 0.0:
-            against = {"pulley": p0.name, "omega_rad_s": om0}
+    against = runs_against_route(drive, summary)
     rep["runs_against_route"] = against
     if len(pul) == 2 and len(speed) == 1 and len(spans) == 2:
         a = speed[0]
