@@ -126,7 +126,8 @@ def test_contact_forces_of_the_samples_are_interval_means_or_the_last_step():
         rec = out.recorder
         return np.asarray(rec.times), {"summary": out.summary, **{k: np.stack(rec.data[k]) for k in
                                        ("lambda_N_N", "lambda_T_N", "f_T_N_m", "f_N_N_m", "hub_load_N",
-                                        "belt_torque_Nm", "contact_set")}}
+                                        "hub_load_x_N", "hub_load_y_N", "belt_torque_Nm", "contact_set",
+                                        "arm_angle_rad", "arm_belt_moment_Nm")}}
 
     t1, every_step = run(1, "interval_mean")
     t20, last = run(20, "last_step")
@@ -146,6 +147,23 @@ def test_contact_forces_of_the_samples_are_interval_means_or_the_last_step():
         for key in ("lambda_N_N", "lambda_T_N"):
             np.testing.assert_allclose(mean[key][j, closed], every_step[key][at[j] - 19:at[j] + 1, closed].mean(0),
                                        rtol=1e-9, atol=1e-9, err_msg=key)
+    # the hub loads are the mean of the 20 steps' hub loads, of every point that touched the pulley
+    # in the interval, each along its own step's directions (the sample's directions would turn
+    # them with the belt, and the points that left the contact would be missing)
+    for j in range(1, len(t20)):
+        for key in ("hub_load_x_N", "hub_load_y_N"):
+            np.testing.assert_allclose(mean[key][j], every_step[key][at[j] - 19:at[j] + 1].mean(0), rtol=1e-9,
+                                       atol=1e-9, err_msg=key)
+    # so the arm's belt moment is the moment of its pulley's hub load about the pivot, on the means
+    # too (measured before: 5 % apart on this drive's full run, 63 % on the FEAD)
+    from beltdrive.layout_checks import arm_centre
+
+    p = next(q for q in d.pulleys if q.name == "tensioner")
+    k = [q.name for q in d.pulleys].index("tensioner")
+    for j in range(1, len(t20)):
+        r = arm_centre(p, mean["arm_angle_rad"][j, 0]) - np.asarray(p.tensioner.pivot_m)
+        moment = r[0] * mean["hub_load_y_N"][j, k] - r[1] * mean["hub_load_x_N"][j, k]
+        assert moment == pytest.approx(mean["arm_belt_moment_Nm"][j, 0], rel=1e-3, abs=1e-3)
     # and they differ from the last step's where the forces change within the interval
     assert np.max(np.abs(mean["lambda_T_N"] - last["lambda_T_N"])) > 1e-3
     # summary.json says which (beltdrive.report.contact_force_samples)

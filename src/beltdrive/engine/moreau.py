@@ -103,8 +103,11 @@ class MoreauParams(NamedTuple):
     the step [m/s], cone; ``last_Q`` (nb,) the belt's generalised impulse ``G^T P`` on the body
     coordinates (a pulley: its torque impulse [N m s];
     :func:`~beltdrive.engine.bodies.wheel_torques` maps it to the wheels), ``last_h`` [s] the
-    step; ``acc_PN``, ``acc_PT``, ``acc_Q`` the impulses summed since the output last read them,
-    over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum / time);
+    step; ``last_F`` (npul, 2) the impulse of the belt on each pulley's hub [N s] (minus the sum
+    of ``P_N m + P_T t`` over its points, along the directions of the step's contact problem);
+    ``acc_PN``, ``acc_PT``, ``acc_Q``, ``acc_F`` the impulses summed since the output last read
+    them, over ``acc_time`` [s] (the output's forces: their mean over the output interval, sum /
+    time);
     ``energy`` (:data:`N_ENERGY`,) the energy flows since the start [J], summed step by step and
     never reset (:data:`ENERGY_TERMS`, module notes *Energy*).  ``W`` (2, n_dof, n_dof) is the
     step's buffer of the iteration matrix and its factor, its lower and its transposed upper
@@ -127,9 +130,11 @@ class MoreauParams(NamedTuple):
     last_mu: np.ndarray
     last_Q: np.ndarray
     last_h: np.ndarray
+    last_F: np.ndarray
     acc_PN: np.ndarray
     acc_PT: np.ndarray
     acc_Q: np.ndarray
+    acc_F: np.ndarray
     acc_time: np.ndarray
     energy: np.ndarray
     W: np.ndarray
@@ -162,8 +167,9 @@ def moreau_params(system, theta: float, gamma: float, lookahead_m: float = 2e-3)
                         contact_lcp=model.contact._replace(structured=True),
                         last_pulley=np.full(P, -1, dtype=np.int64), last_PN=np.zeros(P), last_PT=np.zeros(P),
                         last_UT=np.zeros(P), last_mu=np.zeros(P), last_Q=np.zeros(model.layout.nb),
-                        last_h=np.zeros(1), acc_PN=np.zeros(P), acc_PT=np.zeros(P),
-                        acc_Q=np.zeros(model.layout.nb), acc_time=np.zeros(1), energy=np.zeros(N_ENERGY),
+                        last_h=np.zeros(1), last_F=np.zeros((pul.radius.shape[0], 2)), acc_PN=np.zeros(P),
+                        acc_PT=np.zeros(P), acc_Q=np.zeros(model.layout.nb),
+                        acc_F=np.zeros((pul.radius.shape[0], 2)), acc_time=np.zeros(1), energy=np.zeros(N_ENERGY),
                         W=np.zeros((2, nq, nq)), W0=np.zeros((2, nq, nq)),
                         K=np.zeros(2 * (nq + 2 * P) ** 2))
 
@@ -384,6 +390,7 @@ def moreau_step(model, data, par, t, y, h):
     par.last_PN[:] = 0.0
     par.last_PT[:] = 0.0
     par.last_UT[:] = 0.0
+    par.last_F[:, :] = 0.0
     par.last_h[0] = h
     if con.enabled:
         # contact kinematics at the predictor q* = q_k + h (1 - theta) v_k, from which the end of
@@ -490,6 +497,13 @@ def moreau_step(model, data, par, t, y, h):
                                                                                 u_new)
                     par.acc_PN[p] += forces.lamN[i]
                     par.acc_PT[p] += forces.lamT[i]
+                    # the hub's impulse along this step's directions (the sample's directions would
+                    # turn with the points over an output interval)
+                    kp = kin.pulley[i]
+                    for ax in range(2):
+                        hub = -(kin.m[i, ax] * forces.lamN[i] + kin.t[i, ax] * forces.lamT[i])
+                        par.last_F[kp, ax] += hub
+                        par.acc_F[kp, ax] += hub
     for i in range(nb):
         par.last_Q[i] = Q_imp[i]
         par.acc_Q[i] += Q_imp[i]

@@ -16,7 +16,7 @@ from .bodies import body_kinetic_energy
 from .constants import JIT, SET_OPEN, SET_SLIDING, SET_STICKING, STICK_MARGIN
 from .contact import contact_kinematics
 from .moreau import ENERGY_TERMS, MoreauParams, moreau_params, moreau_stepper
-from .output import _hub_forces, _point_lengths, _wrap_angles
+from .output import _point_lengths, _wrap_angles
 from .system import System
 
 __all__ = ["MoreauSystem", "with_moreau"]
@@ -61,8 +61,9 @@ class MoreauSystem(System):
         acc_Q = par.acc_Q.copy()
         acc_PN = par.acc_PN.copy()
         acc_PT = par.acc_PT.copy()
-        for a in (par.acc_PN, par.acc_PT, par.acc_Q, par.acc_time):
-            a[:] = 0.0
+        acc_F = par.acc_F.copy()
+        for a in (par.acc_PN, par.acc_PT, par.acc_Q, par.acc_F, par.acc_time):
+            a[...] = 0.0
         Q_belt = acc_Q / dt if dt > 0 else np.zeros_like(acc_Q)
         model = self.model
         y = np.ascontiguousarray(y, dtype=float)
@@ -81,15 +82,15 @@ class MoreauSystem(System):
         start, wrap = _cached(self, "_wrap_reference", lambda: _wrap_reference(self))
         pts = self.points
         if self.drive.output.contact_forces == "last_step":  # the last step's impulses over its step
-            PN, PT, dt_c = par.last_PN, par.last_PT, float(par.last_h[0])
+            PN, PT, dt_c, FI = par.last_PN, par.last_PT, float(par.last_h[0]), par.last_F
         else:  # their mean over the output interval
-            PN, PT, dt_c = acc_PN, acc_PT, dt
+            PN, PT, dt_c, FI = acc_PN, acc_PT, dt, acc_F
         # one compiled call (each call from Python unboxes its arguments: ~20 us for the model's parts)
-        gN, pulley, ang, sets, lN, lT, fN, fT, UT, F = _contact_sample(
+        gN, pulley, ang, sets, lN, lT, fN, fT, UT = _contact_sample(
             self._contact_all, model.contact, par.pulleys_la, model.bodies, bs, E, Ed, par.last_pulley, par.last_PN,
             par.last_PT, par.last_mu, par.last_UT, PN, PT, dt_c, par.lookahead,
             np.ascontiguousarray(model.pulleys.side, dtype=float), start, wrap, pts.X,
-            float(self.mesh.natural_length), pts.dS4, pts.elem, len(self.names))
+            float(self.mesh.natural_length), pts.dS4, pts.elem)
         rec.update({
             "gN_m": gN,
             "contact_pulley": pulley,
@@ -100,14 +101,15 @@ class MoreauSystem(System):
             "f_N_N_m": fN,
             "f_T_N_m": fT,
             "gT_dot_m_s": UT,
-            **hub_record(F),  # from the same impulses as the forces above
+            # the hub's impulses summed step by step along each step's directions, over the same time
+            **hub_record(FI / dt_c if dt_c > 0.0 else np.zeros_like(FI)),
         })
         return rec
 
 
 @njit(**JIT)
 def _contact_sample(con_all, con, pulleys_la, bodies, bs, E, Ed, last_pulley, last_PN, last_PT, last_mu, last_UT,
-                    acc_PN, acc_PT, dt, lookahead, side, start, wrap, X, L_tot, dS4, elem, npul):
+                    acc_PN, acc_PT, dt, lookahead, side, start, wrap, X, L_tot, dS4, elem):
     """The contact part of :meth:`MoreauSystem.sample` at the body states ``bs`` and element
     coordinates ``E``, ``Ed``: per material point the gap to the pulleys [m] (of the candidates'
     kinematics ``con``; ``pulleys_la`` has the radii widened by ``lookahead``), and for the points
@@ -117,8 +119,10 @@ def _contact_sample(con_all, con, pulleys_la, bodies, bs, E, Ed, last_pulley, la
     ``con_all``: an edge point of the last step may no longer be a candidate at this state), set,
     the mean forces since the previous sample (impulses ``acc_PN``, ``acc_PT`` summed over ``dt``
     s) [N] and per unit length [N/m] (:func:`~beltdrive.engine.output._point_lengths` over the candidates of this
-    state and those points), the relative tangential velocity at the end of the last step [m/s];
-    and the hub forces (npul, 2) [N] (:func:`~beltdrive.engine.output._hub_forces`)."""
+    state and those points), and the relative tangential velocity at the end of the last step [m/s].
+    (The hub forces come from the step's own sums, ``MoreauParams.acc_F``: these points' mean
+    impulses along the sample's directions would miss the points that left the contact in the
+    interval and turn the rest with the belt.)"""
     kin = contact_kinematics(con_all, pulleys_la, bodies, bs, E, Ed)
     kin_c = contact_kinematics(con, pulleys_la, bodies, bs, E, Ed)
     P = last_pulley.shape[0]
@@ -156,19 +160,12 @@ def _contact_sample(con_all, con, pulleys_la, bodies, bs, E, Ed, last_pulley, la
             fN[p] = lN[p] / length[p]
             fT[p] = lT[p] / length[p]
             UT[p] = last_UT[p]
-    n = kin.idx.shape[0]
-    lNk = np.empty(n)
-    lTk = np.empty(n)
-    for i in range(n):
-        lNk[i] = lN[kin.idx[i]]
-        lTk[i] = lT[kin.idx[i]]
-    F = _hub_forces(kin.m, kin.t, kin.pulley, lNk, lTk, npul)
-    return gN, pulley, ang, sets, lN, lT, fN, fT, UT, F
+    return gN, pulley, ang, sets, lN, lT, fN, fT, UT
 
 
 # the arrays of MoreauParams a step writes (W: the iteration matrix's buffer), copied with the system
-_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_Q", "last_h", "acc_PN", "acc_PT",
-                "acc_Q", "acc_time", "energy", "W")
+_LAST_FIELDS = ("last_pulley", "last_PN", "last_PT", "last_UT", "last_mu", "last_Q", "last_h", "last_F", "acc_PN",
+                "acc_PT", "acc_Q", "acc_F", "acc_time", "energy", "W")
 # work buffers of a step (written before they are read): a copy gets its own, not their contents
 _WORK_FIELDS = ("W0", "K")
 
