@@ -192,24 +192,15 @@ def test_a_free_running_belt_lies_at_the_projection_depth(free_runs):
     assert plain.summary["contact"]["gap_projections"] == 0
 
 
-def test_a_resumed_run_with_the_projection_is_the_uninterrupted_one(tmp_path, monkeypatch):
+def test_a_resumed_run_with_the_projection_is_the_uninterrupted_one(tmp_path, monkeypatch, interrupt_at):
     """Stopped (as by SIGINT) at half the run and resumed from its checkpoint, the run ends in the
     uninterrupted run's state, bit for bit: the projection depends on the state alone."""
-    import signal
-
     from beltdrive import simulation
 
     d = _free_running(window=(0.002, 0.004), gap_projection_m=DEPTH, t_end_s=0.004, output_interval_s=2e-4)
     ref = simulation.simulate(d, out_dir=tmp_path / "ref")
     assert ref.success and ref.summary["contact"]["gap_projections"] > 0
-    orig = simulation._Run.monitor
-
-    def monitor(self, k, t, y):
-        if t >= 0.002 - 1e-12:
-            self.stop.signum = signal.SIGINT
-        return orig(self, k, t, y)
-
-    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    interrupt_at(0.002)
     first = simulation.simulate(d, out_dir=tmp_path / "cut")
     assert first.summary["status"] == "interrupted"
     monkeypatch.undo()

@@ -143,12 +143,10 @@ def test_the_report_says_what_the_samples_are(tmp_path):
     assert 'output.contact_forces = "at_sample" records the sampled state\'s' in text
 
 
-def test_a_resumed_run_records_the_same_means(tmp_path, monkeypatch):
+def test_a_resumed_run_records_the_same_means(tmp_path, monkeypatch, interrupt_at):
     """A run stopped (as by SIGINT) after its sample at half the run and resumed from its
     checkpoint writes the results of the uninterrupted run, bit for bit: the sums restart at
     every sample, and a checkpoint is taken at a sample."""
-    import signal
-
     import xarray as xr
 
     from beltdrive import simulation
@@ -157,14 +155,7 @@ def test_a_resumed_run_records_the_same_means(tmp_path, monkeypatch):
     d = d.model_copy(update={"solver": d.solver.model_copy(update={"t_end_s": N_STEPS * H})})
     ref = simulation.simulate(d, out_dir=tmp_path / "ref", progress=False)
     assert ref.success
-    orig = simulation._Run.monitor
-
-    def monitor(self, k, t, y):
-        if t >= 0.5 * N_STEPS * H - 1e-12:
-            self.stop.signum = signal.SIGINT
-        return orig(self, k, t, y)
-
-    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    interrupt_at(0.5 * N_STEPS * H)
     first = simulation.simulate(d, out_dir=tmp_path / "cut", progress=False)
     assert first.summary["status"] == "interrupted"
     monkeypatch.undo()

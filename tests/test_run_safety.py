@@ -323,7 +323,7 @@ def test_recorder_memory_is_bounded_by_the_chunk(tmp_path, monkeypatch):
     assert len(out.recorder.times) == 0
 
 
-def test_resume_from_an_older_checkpoint_rewrites_the_later_samples(reference, tmp_path, monkeypatch):
+def test_resume_from_an_older_checkpoint_rewrites_the_later_samples(reference, tmp_path, monkeypatch, interrupt_at):
     """A kill between an append and the next checkpoint leaves samples after the checkpoint's:
     the resumed run writes them again (identical) and goes on.  Emulated in this process: the run
     is stopped (as by SIGINT) at t = 0.006 s and its checkpoint replaced by the one of 0.002 s."""
@@ -336,19 +336,14 @@ def test_resume_from_an_older_checkpoint_rewrites_the_later_samples(reference, t
     ref = _read_all(ref_dir / "results.nc")
     out = tmp_path / "out"
     saved = tmp_path / "early.npz"
-    orig_monitor, orig_ck = simulation._Run.monitor, simulation._Run.checkpoint
+    orig_ck = simulation._Run.checkpoint
 
     def checkpoint(self, k, t, y):
         orig_ck(self, k, t, y)
         if not saved.exists() and t >= 0.002 - 1e-12:
             shutil.copy(out / CHECKPOINT, saved)
 
-    def monitor(self, k, t, y):
-        if t >= 0.006 - 1e-12:
-            self.stop.signum = signal.SIGINT
-        return orig_monitor(self, k, t, y)
-
-    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    interrupt_at(0.006)
     monkeypatch.setattr(simulation._Run, "checkpoint", checkpoint)
     drive = load_drive(drive_file)
     first = simulation.simulate(drive, out_dir=out, progress=False)
@@ -460,12 +455,11 @@ def test_a_checkpoint_leaves_out_trailing_zeros_and_reads_back_whole(tmp_path):
     np.testing.assert_array_equal(old.data["gbuf"], used)
 
 
-def test_a_resumed_moreau_jean_run_is_the_uninterrupted_one(tmp_path, monkeypatch):
+def test_a_resumed_moreau_jean_run_is_the_uninterrupted_one(tmp_path, monkeypatch, interrupt_at):
     """A Moreau-Jean run (the paper's drive, 20 elements, 2.5e-4 s steps, 40 ms) stopped as by
     SIGINT at half the run and resumed from its checkpoint, whose LCP caches (which Moreau-Jean
     leaves empty) are written without their zeros: it ends in the uninterrupted run's state,
     bit for bit."""
-    import signal
     import tomllib
 
     from beltdrive import checkpoint, simulation
@@ -478,14 +472,7 @@ def test_a_resumed_moreau_jean_run_is_the_uninterrupted_one(tmp_path, monkeypatc
     d = parse_drive(data, name="mj")
     ref = simulation.simulate(d, out_dir=tmp_path / "ref")
     assert ref.success
-    orig = simulation._Run.monitor
-
-    def monitor(self, k, t, y):
-        if t >= 0.02 - 1e-12:
-            self.stop.signum = signal.SIGINT
-        return orig(self, k, t, y)
-
-    monkeypatch.setattr(simulation._Run, "monitor", monitor)
+    interrupt_at(0.02)
     first = simulation.simulate(d, out_dir=tmp_path / "cut")
     assert first.summary["status"] == "interrupted"
     monkeypatch.undo()
