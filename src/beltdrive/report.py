@@ -769,11 +769,11 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             "speed_loss_creep_small_strain_rad_s": loss_lin,
         })
     rep["max_penetration_m"] = (summary.get("contact") or {}).get("max_penetration_m")
-    if spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok" \
-            and against:
+    layout = spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok"
+    if layout and against:
         rep["layout_checks_error"] = ("the belt runs against its route, which the layout theory's spans follow; "
                                       "mirror the layout to check it")
-    elif spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok":
+    elif layout:
         # any other layout: the steady-state checks against creep theory (beltdrive analytic)
         try:
             rep["layout_checks"] = steady_checks(drive, summary)

@@ -84,6 +84,7 @@ from .bodies import add_generalised_forces, body_forces, body_kinematics, invers
 from .constants import (C_LCP_SOLVES, C_MAX_LCP_RESIDUAL, C_MAX_LCP_SIZE, C_MAX_PENETRATION, C_RHS, JIT,
                         MJ_MAX_PIVOT_ROUNDS, MJ_MAX_STALLS, STATUS_DIVERGED, STATUS_LCP_FAILED, STATUS_OK)
 from .contact import Kinematics, contact_apply, contact_kinematics
+from .output import _hub_forces
 from .lcp.assemble import ContactSets, ScaledLCP
 from .lcp.saddle import SaddleGeometry, approximate_scaling, saddle_factor_buffers
 from .lcp.solve import solve_lcp_geo
@@ -497,13 +498,10 @@ def moreau_step(model, data, par, t, y, h):
                                                                                 u_new)
                     par.acc_PN[p] += forces.lamN[i]
                     par.acc_PT[p] += forces.lamT[i]
-                    # the hub's impulse along this step's directions (the sample's directions would
-                    # turn with the points over an output interval)
-                    kp = kin.pulley[i]
-                    for ax in range(2):
-                        hub = -(kin.m[i, ax] * forces.lamN[i] + kin.t[i, ax] * forces.lamT[i])
-                        par.last_F[kp, ax] += hub
-                        par.acc_F[kp, ax] += hub
+                # the hubs' impulses along this step's directions (the sample's directions would
+                # turn with the points over an output interval)
+                par.last_F[:, :] = _hub_forces(kin.m, kin.t, kin.pulley, forces.lamN, forces.lamT, par.last_F.shape[0])
+                par.acc_F[:, :] += par.last_F
     for i in range(nb):
         par.last_Q[i] = Q_imp[i]
         par.acc_Q[i] += Q_imp[i]
