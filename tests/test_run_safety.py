@@ -253,6 +253,9 @@ def test_absurd_step_stops_with_non_finite_state(tmp_path, capsys):
     f = _failed(out, "non_finite", err)
     assert "no longer finite" in f["what"] and "smaller solver.step_s" in f["advice"]
     assert "belt node" in f["message"] and f["where"]["first_non_finite"]["node"] >= 0
+    # the failure measures the drive's stable step and says how far the step is beyond it
+    assert 50 < f["where"]["step_to_stable"] < 200
+    assert f["advice"].startswith("solver.step_s = 0.02 s is ") and "times the stable RK4 step" in f["advice"]
 
 
 def test_unstable_step_stops_with_energy_growth(tmp_path, capsys):
@@ -266,6 +269,12 @@ def test_unstable_step_stops_with_energy_growth(tmp_path, capsys):
     f = _failed(out, "energy_growth", capsys.readouterr().err)
     assert f["where"]["energy_J"] > 10 * f["where"]["reference_J"]
     assert "element" in f["message"] and "node" in f["message"]
+    # the stable step measured on the linearised drive agrees with what the two runs show: the
+    # step that grows (2.6e-4 s) is beyond it, the one that runs through (1.8e-4 s) within it
+    assert 1.8e-4 < f["where"]["stable_step_s"] < 2.6e-4
+    # (the run steps with h = 0.02 s / 77, within 0.2 % of solver.step_s)
+    assert f["where"]["step_to_stable"] == pytest.approx(0.02 / 77 / f["where"]["stable_step_s"], rel=1e-9)
+    assert "times the stable RK4 step" in f["advice"]
 
 
 def test_tiny_penalty_stops_at_the_penetration_bound(tmp_path, capsys):

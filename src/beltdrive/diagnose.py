@@ -29,7 +29,7 @@ import numpy as np
 from .engine.constants import C_FAILED_SIZE, C_FAILED_STATUS, C_MAX_PENETRATION, LEMKE_STATUS_NAMES, Status
 
 __all__ = ["Failure", "Limits", "Monitor", "default_max_penetration", "ADVICE", "diverged_failure",
-           "lcp_failure"]
+           "lcp_failure", "add_stable_step_hint", "STABLE_HINT_MAX_ELEMENTS", "STABLE_STEP_FRACTION"]
 
 #: what to try, per failure kind
 ADVICE = {
@@ -45,6 +45,47 @@ ADVICE = {
                      "penalty stiffness, or more belt damping; raise solver.max_energy_growth if the energy "
                      "input is real",
 }
+
+
+#: the belt meshes up to which a failed RK4 run measures the stable step of its drive (the
+#: eigenvalues of a dense Jacobian of 8 (n + 1) states: 8 s at 200 elements on a 2-core machine)
+STABLE_HINT_MAX_ELEMENTS = 250
+
+#: the fraction of the stable step the hint proposes (the paper's example runs at 0.65 of it, README
+#: *Stable step*)
+STABLE_STEP_FRACTION = 0.65
+
+
+def add_stable_step_hint(failure: "Failure", drive, h: float) -> None:
+    """Put the stable RK4 step of ``drive`` at its initial state beside ``solver.step_s`` = ``h``
+    [s] into an instability failure (``non_finite``, ``energy_growth``) of an RK4 run: its
+    ``where`` gets ``stable_step_s`` (:func:`beltdrive.stability.stable_step` on a fresh compile of
+    the drive, linearised at its initial state) and ``step_to_stable``, its advice starts with what
+    they say.  Meshes above :data:`STABLE_HINT_MAX_ELEMENTS` elements and a measurement that fails
+    leave the failure as it is (the diagnosis must not hide the failure)."""
+    if failure.kind not in ("non_finite", "energy_growth") or drive.solver.integrator != "rk4":
+        return
+    if drive.belt.elements > STABLE_HINT_MAX_ELEMENTS:
+        return
+    try:
+        from .reproduce import stable_step_of
+
+        hs = float(stable_step_of(drive))
+    except Exception:
+        return
+    if not (math.isfinite(hs) and hs > 0.0):
+        return
+    ratio = h / hs
+    failure.where.update(stable_step_s=hs, step_to_stable=ratio)
+    if ratio > 1.0:
+        text = (f"solver.step_s = {h:.3g} s is {ratio:.3g} times the stable RK4 step of this drive at its "
+                f"initial state, {hs:.3g} s (beltdrive.stability.stable_step): take at most about "
+                f"{STABLE_STEP_FRACTION * hs:.2g} s ({STABLE_STEP_FRACTION:g} of it)")
+    else:
+        text = (f"solver.step_s = {h:.3g} s is {ratio:.2f} of the stable RK4 step of this drive at its initial "
+                f"state, {hs:.3g} s (beltdrive.stability.stable_step): the state the run reached is stiffer "
+                f"(contact, speed, tension) or the drive's parameters make it grow")
+    failure.advice = f"{text}; {failure.advice}"
 
 
 def default_max_penetration(drive) -> float:

@@ -20,7 +20,7 @@ import numpy as np
 
 from .checkpoint import CHECKPOINT, FAILURE_STATE, Checkpoint, ResumeError, check_resumable, drive_hash, run_hash
 from .checkpoint import save as ckpt_save
-from .diagnose import Failure, Limits, Monitor, diverged_failure, lcp_failure
+from .diagnose import Failure, Limits, Monitor, add_stable_step_hint, diverged_failure, lcp_failure
 from .engine.build import build
 from .engine.constants import Status
 from .engine.integrate import IntegrationResult, SaveAt, integrate, step_count
@@ -272,6 +272,8 @@ class _Run:
             self.failure = (diverged_failure(sysm, res.t, res.y, self.h, t_fail) if res.status == Status.DIVERGED
                             else lcp_failure(sysm, res.t, res.y, t_fail))
             self.fail_state = (res.steps, res.t, res.y.copy())
+        if self.failure is not None:
+            add_stable_step_hint(self.failure, self.drive, self.h)
             res.message = self.failure.message
         wall = self.wall_before + res.wall_time_s
         state_file = None
