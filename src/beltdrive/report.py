@@ -35,6 +35,7 @@ from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .layout_checks import LIMITS, steady_checks, window_steady
 from .model import Drive, parse_drive
+from .mesh_check import mesh_warnings
 from .profiles import final_value
 
 if TYPE_CHECKING:
@@ -735,7 +736,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         loss = summary.get("speed_loss_rad_s")
         loss_kin = om[names[a]] * Ra / Rb - om_b_kin
         loss_lin = om[names[a]] * Ra / Rb - om_b_lin
-        load = abs(drive.pulleys[b].drive.profile and final_value(drive.pulleys[b].drive.profile))
+        prof = drive.pulleys[b].drive.profile  # None: a free driven pulley (no load)
+        load = abs(final_value(prof)) if prof is not None else 0.0
         # the drift of the speed loss over the window (second half's mean minus the first's)
         da, db = (summary["pulleys"][n].get("omega_window_drift_rad_s") for n in (names[a], names[b]))
         loss_drift = da * Ra / Rb - db if da is not None and db is not None else None
@@ -779,6 +781,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             rep["layout_checks"] = steady_checks(drive, summary)
         except (AnalyticError, KeyError, ValueError) as exc:  # no analytic steady state for it
             rep["layout_checks_error"] = str(exc)
+    # what the mesh leaves unresolved on each wrap (beltdrive.mesh_check; printed by run as well)
+    rep["mesh_warnings"] = mesh_warnings(drive)
     zones = {}
     scatter = {}
     rep["window_penetration"] = {}
@@ -882,6 +886,8 @@ def format_report(rep: dict) -> str:
         lines.extend("  " + ln for ln in format_checks(rep["layout_checks"]).splitlines())
     elif "layout_checks_error" in rep:
         lines.append(f"  steady-state checks: no analytic steady state ({rep['layout_checks_error']})")
+    for ln in rep.get("mesh_warnings") or []:
+        lines.append(f"  warning: {ln}")
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
