@@ -301,3 +301,26 @@ def test_export_csv(run_dir, tmp_path, capsys):
     np.testing.assert_allclose([float(r[2]) for r in rows[1:]], z["f_N_mean_N_m"], rtol=1e-9, atol=1e-9)
     assert {r[6] for r in rows[1:]} <= {"stick", "slip", ""}
     assert {r[6] for r in rows[1:]} - {""} == {lab for lab, _, _ in z["zones"]}
+
+
+def test_a_run_without_nodes_or_contact_is_reported_and_refused_clearly(tmp_path, capsys):
+    """A run with output.nodes = false has no belt to animate (animate stopped with a KeyError
+    traceback before 2026-12-25); a run with contact.enabled = false has no contact variables
+    (report stopped with "No variable named 'contact_pulley'"): both say what they lack."""
+    f = _drive_file(tmp_path)
+    f.write_text(f.read_text() + "\n[output]\nnodes = false\n")
+    out = tmp_path / "no_nodes"
+    assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["animate", str(out), "--out", str(tmp_path / "f.png")]) == 2
+    err = capsys.readouterr().err
+    assert "recorded no belt nodes" in err and "output.nodes = true" in err and "Traceback" not in err
+    assert main(["report", str(out)]) == 0  # the report needs no nodes
+    capsys.readouterr()
+    g = _drive_file(tmp_path, name="free.toml")
+    g.write_text(g.read_text() + "\n[contact]\nenabled = false\n")
+    out = tmp_path / "no_contact"
+    assert main(["run", str(g), "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 0
+    assert "no contact (contact.enabled = false)" in capsys.readouterr().out

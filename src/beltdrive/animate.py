@@ -202,6 +202,9 @@ def animate_run(run: Run, out: str | Path, fps: float = 20.0, max_frames: int = 
     if suffix not in FORMATS:
         raise AnimationError(f"--out {out}: unknown format '{suffix}' (use {', '.join(FORMATS)})")
     ds = run.ds
+    if "nodes" not in ds:
+        raise AnimationError("the run recorded no belt nodes (output.nodes = false in its drive file): there is no "
+                             "belt to draw; run it again with output.nodes = true")
     times = ds["time"].values
     if suffix == ".png":
         i = len(times) - 1 if at is None else int(np.abs(times - at).argmin())

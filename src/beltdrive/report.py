@@ -786,7 +786,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     zones = {}
     scatter = {}
     rep["window_penetration"] = {}
-    for k, name in enumerate(names):
+    rep["has_contact"] = "contact_pulley" in ds  # contact.enabled = false: no contact variables
+    for k, name in enumerate(names if rep["has_contact"] else []):
         z = zones_along_wrap(ds, k, window)
         zones[name] = z["zones"]
         rep["window_penetration"][name] = window_penetration(ds, k, window)
@@ -796,10 +797,10 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     # the same measure of an ideal point contact on this mesh, its samples of the run's kind
     # (Moreau-Jean's interval means: the mean over the interval): the floor the discretisation of
     # the stick/slip boundary leaves (item 16); only where creep theory has the drive's steady state
-    cfs = contact_force_samples(ds, drive)
-    average = ideal_average_s(cfs)
-    ideal = ideal_stick_friction_scatter(drive, average_s=average) if "driver" in rep else None
-    for name in names:
+    cfs = contact_force_samples(ds, drive) if rep["has_contact"] else None
+    average = ideal_average_s(cfs) if cfs is not None else 0.0
+    ideal = ideal_stick_friction_scatter(drive, average_s=average) if "driver" in rep and cfs is not None else None
+    for name in scatter:
         scatter[name]["ideal_ratio"] = ideal[name]["ratio"] if ideal else None
         scatter[name]["ideal_average_s"] = average
     rep["zones"] = zones
@@ -888,6 +889,8 @@ def format_report(rep: dict) -> str:
         lines.append(f"  steady-state checks: no analytic steady state ({rep['layout_checks_error']})")
     for ln in rep.get("mesh_warnings") or []:
         lines.append(f"  warning: {ln}")
+    if rep.get("has_contact") is False:
+        lines.append("  no contact (contact.enabled = false): no zones, penetration or contact forces")
     for name, zs in rep["zones"].items():
         txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
