@@ -621,3 +621,37 @@ def test_summary_carries_the_window_penetration(run):
         assert pul["window_median_penetration_m"] == pytest.approx(np.median(depth), rel=1e-12)
         assert 0 < pul["window_median_penetration_m"] <= pul["window_max_penetration_m"]
         assert pul["window_max_penetration_m"] <= run.summary["contact"]["max_penetration_m"] * (1 + 1e-12)
+
+
+def test_report_of_a_thick_belt_uses_the_centreline_radii(tmp_path, capsys):
+    """A belt 4 mm thick on pulleys of 0.05 and 0.10 m (20 elements, 20 ms): its centreline runs at
+    R + 2 mm, where the run's speed loss (summary.json) and its torque arms are; the report's
+    creep kinematics and load / R_driven take the same radii (they took radius_m before
+    2026-12-25: 1.9 % and 2 % off on this drive)."""
+    from beltdrive.cli import main
+    from beltdrive.geometry import stretch_from_tension
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    drive = _paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)
+    d = drive.model_dump(mode="json", exclude_none=True)
+    d["belt"]["thickness_m"] = 0.004
+    d["pulleys"][0]["radius_m"] = 0.05
+    d["pulleys"][1]["radius_m"] = 0.10
+    d["pulleys"][1]["center_m"] = [0.3, 0.0]
+    d["pulleys"][1]["drive"]["profile"]["value"] = -15.0
+    path = tmp_path / "thick.toml"
+    path.write_text(drive_toml(parse_drive(d, name="thick")))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    rep = steady_report(out)
+    s = json.loads((out / "summary.json").read_text())
+    Ra, Rb = 0.052, 0.102
+    om_a, om_b = (s["pulleys"][n]["omega_mean_rad_s"] for n in ("driver", "driven"))
+    assert s["speed_loss_rad_s"] == pytest.approx(om_a * Ra / Rb - om_b, rel=1e-9)
+    T = {sp["to"]: sp["tension_mean_N"] for sp in s["spans"]}
+    EA = 1.0e8 * 1.0e-4
+    kin = om_a * Ra / Rb * (1.0 - stretch_from_tension(EA, T["driven"]) / stretch_from_tension(EA, T["driver"]))
+    assert rep["speed_loss_creep_kinematics_rad_s"] == pytest.approx(kin, rel=1e-12)
+    assert rep["expected_difference_N"] == pytest.approx(15.0 / Rb, rel=1e-12)

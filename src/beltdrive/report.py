@@ -461,7 +461,7 @@ def _point_spacing_deg(ds, pulley_index: int, f_N: float, drive: Drive | None = 
         drive = _drive_of(ds)
     if drive is None or "bp_x_m" not in ds.variables or ds["bp_x_m"].size < 2 or f_N <= 0:
         return None
-    R = drive.pulleys[pulley_index].radius_m
+    R = drive.centreline_radius_m(drive.pulleys[pulley_index])
     EA = drive.belt.youngs_modulus_Pa * drive.belt.area_m2
     x = np.asarray(ds["bp_x_m"].values, dtype=float)
     L = float(x[1] - x[0]) * x.size / drive.belt.elements  # natural element length (uniform points)
@@ -612,7 +612,8 @@ def span_transverse_lines(ds, drive: Drive, window: tuple[float, float], n_lines
     for i, sp in enumerate(system.path.spans):
         T = float(np.mean(T_all[:, i]))
         to = by_name[route[sp.to_pulley]]
-        v = float(np.mean(np.abs(sel["omega_rad_s"].values[:, pulley_names.index(to.name)]))) * to.radius_m
+        v = float(np.mean(np.abs(sel["omega_rad_s"].values[:, pulley_names.index(to.name)]))) \
+            * drive.centreline_radius_m(to)
         modes = (string_modes(T, stretch_from_tension(EA, T), b.density_kg_m3 * b.area_m2,
                               b.youngs_modulus_Pa * b.inertia_m4, float(sp.length), v) if T > 0 else [])
         w = span_displacements(nodes, system.mesh, sp.start, sp.end)
@@ -729,7 +730,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         arriving = {(s["from"] if against else s["to"]): s["tension_mean_N"] for s in spans}
         T_arr_a, T_arr_b = arriving[names[a]], arriving[names[b]]
         tight, slack = max(T_arr_a, T_arr_b), min(T_arr_a, T_arr_b)
-        Ra, Rb = pul[a].radius_m, pul[b].radius_m
+        # the centreline's radii (radius_m + thickness_m / 2): the run's speed loss uses them too
+        Ra, Rb = drive.centreline_radius_m(pul[a]), drive.centreline_radius_m(pul[b])
         lam_a, lam_b = stretch_from_tension(EA, T_arr_a), stretch_from_tension(EA, T_arr_b)
         om_b_kin = om[names[a]] * Ra / Rb * lam_b / lam_a
         om_b_lin = om[names[a]] * Ra / Rb * (1 + T_arr_b / EA) / (1 + T_arr_a / EA)
