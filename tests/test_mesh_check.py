@@ -135,3 +135,25 @@ def test_a_run_warns_and_records_its_mesh(tmp_path, capsys):
         assert m["element_angle_deg"] == pytest.approx(93.3, abs=0.1) and len(m["warnings"]) == 2
     assert main(["report", str(out)]) == 0
     assert capsys.readouterr().out.count("  warning: mesh on pulley") == 2
+
+
+def test_run_warns_of_a_rounded_output_interval_and_an_absurd_stretch():
+    """beltdrive.preflight: an output interval off by its rounding to whole steps by more than 1 %
+    (1.5e-5 s at 1e-5 s: every 2 steps), not one off by 0.1 % (1 ms at 3e-6 s: 333 steps); a
+    tension that stretches the belt beyond 30 % (units), not the paper's 5 %."""
+    from beltdrive.geometry import stretch_from_tension
+    from beltdrive.preflight import MAX_MOUNTED_STRAIN, run_warnings
+
+    def warns(**solver_or_belt):
+        d = _two(0.08, 0.08, 0.3, 60)
+        for k, v in solver_or_belt.items():
+            (d["belt"] if k == "initial_tension_N" else d["solver"])[k] = v
+        return run_warnings(parse_drive(d, "two"))
+
+    assert warns() == []
+    (w,) = warns(step_s=1e-5, output_interval_s=1.5e-5)
+    assert "output_interval_s = 1.5e-05 s" in w and "every 2 steps (2e-05 s)" in w
+    assert warns(step_s=3e-6, output_interval_s=1e-3) == []
+    assert stretch_from_tension(EA, 550.0) - 1 < MAX_MOUNTED_STRAIN and warns(initial_tension_N=550.0) == []
+    (w,) = warns(initial_tension_N=1e7)
+    assert f"stretches the belt by {100 * (stretch_from_tension(EA, 1e7) - 1):.0f} %" in w and "units" in w

@@ -81,7 +81,7 @@ def _run(args: argparse.Namespace) -> int:
     from .model import DriveFileError, load_drive, simulator_unsupported
     from .checkpoint import ResumeError, check_resumable
     from .outdir import OutputDirError, prepare_out_dir
-    from .mesh_check import mesh_warnings
+    from .preflight import run_warnings
     from .simulation import simulate
 
     try:
@@ -115,7 +115,7 @@ def _run(args: argparse.Namespace) -> int:
     except (OutputDirError, ResumeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    for line in mesh_warnings(drive):  # what the mesh leaves unresolved, before the run's time is spent
+    for line in run_warnings(drive):  # before the run's time is spent (beltdrive.preflight)
         print(f"warning: {line}", file=sys.stderr)
     try:
         outcome = simulate(drive, out_dir=out, progress=not args.no_progress, system=system, t_end=t_end,
