@@ -87,9 +87,12 @@ MAX_STALLS = 2
 #: Moreau-Jean's impulse LCP (issue 10): more pivoting rounds and stalls (exchanges of a single
 #: variable) before the local search and Lemke's algorithm.  Its basis solves reuse the step's
 #: factor (Sherman-Morrison-Woodbury), so a round costs a fraction of one dense Lemke run on the
-#: formed Delassus matrix, which at 160 elements and long steps took most of the step's time
-MJ_MAX_PIVOT_ROUNDS = 40
-MJ_MAX_STALLS = 12
+#: formed Delassus matrix, which at 160 elements and long steps took most of the step's time;
+#: raised from 40 / 12 on 2026-12-25 for fine meshes on large wraps, where Lemke's algorithm on
+#: the formed matrix (size 1728 at 480 elements on a 0.2 m pulley) costs seconds per call (README,
+#: *Moreau-Jean time stepping*, "Pivoting")
+MJ_MAX_PIVOT_ROUNDS = 200
+MJ_MAX_STALLS = 60
 #: Lemke's iteration limit is LEMKE_ITERATIONS_PER_ROW * (size + 1)
 LEMKE_ITERATIONS_PER_ROW = 50
 #: the last covering vector of Lemke's algorithm (after the regularised LCP) is d_i = 1 + frac(i *
