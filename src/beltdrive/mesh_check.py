@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 
-__all__ = ["WrapResolution", "wrap_resolution", "mesh_warnings", "MAX_ELEMENT_ANGLE_DEG", "MIN_POINTS_ON_WRAP",
+__all__ = ["WrapResolution", "wrap_resolution", "wrap_resolution_or_none", "mesh_warnings", "MAX_ELEMENT_ANGLE_DEG", "MIN_POINTS_ON_WRAP",
            "BENDING_SHARE_LIMIT"]
 
 #: the largest angle [deg] an element may span on a pulley before the run warns
@@ -129,11 +129,22 @@ def wrap_resolution(drive) -> list[WrapResolution]:
     return out
 
 
+def wrap_resolution_or_none(drive) -> list[WrapResolution]:
+    """:func:`wrap_resolution`, or an empty list where the layout's path cannot be built for it
+    (a run, its summary and its report must not stop on a guide to the mesh)."""
+    from .geometry import GeometryError
+
+    try:
+        return wrap_resolution(drive)
+    except (GeometryError, ValueError, ArithmeticError):
+        return []
+
+
 def mesh_warnings(drive) -> list[str]:
     """One line per pulley whose wrap the mesh leaves unresolved (``beltdrive run`` prints them
     before it starts)."""
     lines = []
-    for w in wrap_resolution(drive):
+    for w in wrap_resolution_or_none(drive):
         if w.warnings:
             lines.append(f"mesh on pulley {w.pulley!r} (R = {w.radius_m:g} m, {w.elements_on_wrap:.1f} elements of "
                          f"{1e3 * w.element_length_m:.1f} mm over its {w.wrap_deg:.0f} deg wrap): "
