@@ -492,3 +492,24 @@ def test_a_resumed_moreau_jean_run_is_the_uninterrupted_one(tmp_path, monkeypatc
     again = simulation.simulate(d, out_dir=tmp_path / "cut", resume=True)
     assert again.success
     np.testing.assert_array_equal(again.integration.y, ref.integration.y)
+
+
+def test_lcp_failure_advice_names_too_many_contact_points():
+    """An LCP failure of a drive with more than two contact points per element says that they
+    over-constrain a sticking element (a 0.025 m motor at 60 elements with four points per
+    element failed its first LCP so, 2026-12-25); with the default two it gives the usual advice."""
+    from types import SimpleNamespace
+
+    from beltdrive.diagnose import ADVICE, lcp_failure
+    from beltdrive.engine.constants import C_FAILED_SIZE
+
+    counters = np.zeros(C_FAILED_SIZE + 8)
+    counters[C_FAILED_SIZE] = 437
+    for points, named in (([0.125, 0.375, 0.625, 0.875], True), ([0.25, 0.75], False)):
+        system = SimpleNamespace(data=SimpleNamespace(counters=counters),
+                                 drive=SimpleNamespace(contact=SimpleNamespace(points=points)))
+        f = lcp_failure(system, 0.0, np.zeros(4), 5e-6)  # its sampling fails on this stand-in: no text
+        assert f.kind == "lcp_failed" and "size 437" in f.what
+        assert f.advice.endswith(ADVICE["lcp_failed"])
+        assert ("contact.points has 4 points per element" in f.advice) == named
+        assert f.where.get("points_per_element") == (4 if named else None)

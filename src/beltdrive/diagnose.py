@@ -38,8 +38,9 @@ ADVICE = {
     "lcp_failed": "try a smaller solver.step_s, contact.lcp_solver = \"lemke\", or a stiffer "
                   "contact.penalty_stiffness_N_m (deep penetrations close more points per element, and many "
                   "sticking points on a few elements make the LCP singular)",
-    "penetration": "try a stiffer contact.penalty_stiffness_N_m (and penalty_damping_N_s_m), more contact points "
-                   "per element (contact.points), or a smaller solver.step_s; raise solver.max_penetration_m if "
+    "penetration": "try a stiffer contact.penalty_stiffness_N_m (and penalty_damping_N_s_m), a finer mesh or more "
+                   "contact points per element (contact.points; more than two can make the LCP of a sticking belt "
+                   "singular), or a smaller solver.step_s; raise solver.max_penetration_m if "
                    "this depth is intended",
     "energy_growth": "the integration is unstable: try a smaller solver.step_s (about half), a smaller "
                      "penalty stiffness, or more belt damping; raise solver.max_energy_growth if the energy "
@@ -328,6 +329,15 @@ def lcp_failure(system, t_last: float, y_last: np.ndarray, t_fail: float) -> Fai
                                           f"{', '.join(map(str, p['elements']))})" for p in per)
     except Exception:  # the diagnosis must not hide the failure itself
         pass
+    advice = ADVICE["lcp_failed"]
+    points = getattr(getattr(getattr(system, "drive", None), "contact", None), "points", None)
+    if points is not None and len(points) > 2:
+        # two sticking points fix an element's four coordinates; more make the sticking rows of
+        # the LCP linearly dependent (docs/stick_zone_friction.md, item 10)
+        where["points_per_element"] = len(points)
+        advice = (f"contact.points has {len(points)} points per element: more than two sticking points "
+                  "over-constrain an element (its four coordinates) and can make the LCP singular; go back to two "
+                  "(the default [0.25, 0.75]) and refine the mesh instead; or " + advice)
     return Failure("lcp_failed", Status.LCP_FAILED, t_fail,
                    f"the contact LCP of size {size} was not solved by Lemke's algorithm ({name})", where, text,
-                   ADVICE["lcp_failed"])
+                   advice)
