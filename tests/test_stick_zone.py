@@ -655,3 +655,35 @@ def test_report_of_a_thick_belt_uses_the_centreline_radii(tmp_path, capsys):
     kin = om_a * Ra / Rb * (1.0 - stretch_from_tension(EA, T["driven"]) / stretch_from_tension(EA, T["driver"]))
     assert rep["speed_loss_creep_kinematics_rad_s"] == pytest.approx(kin, rel=1e-12)
     assert rep["expected_difference_N"] == pytest.approx(15.0 / Rb, rel=1e-12)
+
+
+def test_report_of_a_v_belt_takes_the_wedge_friction_of_the_layout_theory(tmp_path, capsys):
+    """The paper's drive with 40 deg grooves (20 elements, 20 ms) and a load of 120 N m: beyond
+    the 98 N m of flat friction, within the wedge's (mu / sin 20 deg). The report asks the
+    layout theory, as `beltdrive analytic` does, and says no gross slip (it said "the load
+    120 N m exceeds the belt's torque capacity 98.13 N m" before 2026-12-25); its ideal contact,
+    the two-pulley theory's, is left out."""
+    from beltdrive.analytic import GrossSlip, steady_state_from_drive
+    from beltdrive.cli import main
+    from beltdrive.layout_steady import layout_steady_state
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    drive = _paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)
+    d = drive.model_dump(mode="json", exclude_none=True)
+    d["pulleys"][1]["drive"]["profile"].update(value=-120.0, ramp_time_s=0.005)
+    for p in d["pulleys"]:
+        p["groove_angle_rad"] = 0.6981
+    drive = parse_drive(d, name="vbelt")
+    layout_steady_state(drive)  # a steady state: no GrossSlip
+    flat = parse_drive({**d, "pulleys": [{k: v for k, v in p.items() if k != "groove_angle_rad"}
+                                         for p in d["pulleys"]]}, name="flat")
+    with pytest.raises(GrossSlip):
+        steady_state_from_drive(flat)
+    path = tmp_path / "vbelt.toml"
+    path.write_text(drive_toml(drive))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    capsys.readouterr()
+    rep = steady_report(tmp_path / "out")
+    assert "gross_slip" not in rep
+    assert all(sc["ideal_ratio"] is None for sc in rep["stick_friction_scatter"].values())

@@ -34,6 +34,7 @@ from .analytic import AnalyticError, GrossSlip, steady_state_from_drive
 from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .layout_checks import LIMITS, steady_checks, window_steady
+from .layout_steady import layout_steady_state, needs_layout_solver
 from .model import Drive, parse_drive
 from .mesh_check import mesh_warnings
 from .profiles import final_value
@@ -323,6 +324,8 @@ def ideal_contact_of(drive: Drive, release: float = 1.0, phases: int = 400,
     steady state for (not an open two-pulley drive with one speed and one torque, or gross
     slip)."""
 
+    if needs_layout_solver(drive):  # grooves, a thickness, bearing damping: not the two-pulley theory's drive
+        return None
     try:
         ss = steady_state_from_drive(drive)
     except (AnalyticError, KeyError, ValueError):
@@ -752,10 +755,16 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         except (AnalyticError, KeyError, ValueError):  # no steady state of the layout theory
             loss_bend = None
         # creep theory's word on the load: beyond the belt's torque capacity the drive slips grossly
+        # (the layout theory where the two-pulley one leaves something out: groove angles, a
+        # thickness, bearing damping; beltdrive analytic makes the same choice)
         try:
-            steady_state_from_drive(drive)
+            if needs_layout_solver(drive):
+                layout_steady_state(drive)
+            else:
+                steady_state_from_drive(drive)
         except GrossSlip as exc:
-            rep["gross_slip"] = {"required_Nm": exc.required_Nm, "capacity_Nm": exc.capacity_Nm, "pulley": exc.pulley}
+            rep["gross_slip"] = {"required_Nm": exc.required_Nm, "capacity_Nm": exc.capacity_Nm, "pulley": exc.pulley,
+                                 "slack_span": getattr(exc, "span", None)}
         except (AnalyticError, KeyError, ValueError):
             pass
         rep.update({
@@ -898,8 +907,12 @@ def format_report(rep: dict) -> str:
         lines.append(f"  zones on {name:<35} {txt}")
     if rep.get("sliding_whole_wrap") or rep.get("gross_slip"):
         gs = rep.get("gross_slip")
-        why = (f"the load {gs['required_Nm']:.4g} N m exceeds the belt's torque capacity {gs['capacity_Nm']:.4g} N m "
-               "(creep theory, beltdrive analytic)" if gs else "")
+        why = ""
+        if gs and gs.get("slack_span"):
+            why = f"the span {gs['slack_span']} goes slack under the loads (layout theory, beltdrive analytic)"
+        elif gs:
+            why = (f"the load {gs['required_Nm']:.4g} N m exceeds the belt's torque capacity {gs['capacity_Nm']:.4g} "
+                   "N m (creep theory, beltdrive analytic)")
         where = (f"the belt slides over the whole wrap of {', '.join(rep['sliding_whole_wrap'])} in the window"
                  if rep.get("sliding_whole_wrap") else "")
         lines.append("  gross slip: " + "; ".join(x for x in (why, where) if x))
