@@ -923,17 +923,9 @@ def run_cli(args: argparse.Namespace) -> int:
     drive = None
     try:
         drive = load_drive(args.drive)
-        if lsm.needs_layout_solver(drive):
-            ss = lsm.layout_steady_state(
-                drive, closure=closure, constitutive=getattr(args, "constitutive", "ancf"),
-                centrifugal=not getattr(args, "no_centrifugal", False),
-                bending=not getattr(args, "no_bending", False),
-            )
-        else:
-            ss = steady_state_from_drive(
-                drive, closure=closure, constitutive=getattr(args, "constitutive", "ancf"),
-                centrifugal=not getattr(args, "no_centrifugal", False),
-            )
+        ss = lsm.steady_state_of(drive, closure=closure, constitutive=getattr(args, "constitutive", "ancf"),
+                                 centrifugal=not getattr(args, "no_centrifugal", False),
+                                 bending=not getattr(args, "no_bending", False))
     except GrossSlip as exc:
         if drive is not None and not lsm.needs_layout_solver(drive):
             print(f"gross slip: required torque {exc.required_Nm:.4g} N m exceeds capacity "

@@ -330,8 +330,8 @@ def lcp_failure(system, t_last: float, y_last: np.ndarray, t_fail: float) -> Fai
     except Exception:  # the diagnosis must not hide the failure itself
         pass
     advice = ADVICE["lcp_failed"]
-    points = getattr(getattr(getattr(system, "drive", None), "contact", None), "points", None)
-    if points is not None and len(points) > 2:
+    points = system.drive.contact.points
+    if len(points) > 2:
         # two sticking points fix an element's four coordinates; more make the sticking rows of
         # the LCP linearly dependent (docs/stick_zone_friction.md, item 10)
         where["points_per_element"] = len(points)

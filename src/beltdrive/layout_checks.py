@@ -132,7 +132,6 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
         analytic = layout_steady_state(drive)
     b = drive.belt
     EA = b.youngs_modulus_Pa * b.area_m2
-    half = 0.5 * b.thickness_m
     route = drive.route
     n = len(route)
     names = [p.name for p in route]
@@ -140,7 +139,7 @@ def steady_checks(drive, summary: dict, analytic=None, held=None) -> dict:
     span_T = {(s["from"], s["to"]): s["tension_mean_N"] for s in summary["spans"]}
     T_out = np.array([span_T[(names[i], names[(i + 1) % n])] for i in range(n)])
     T_in = np.roll(T_out, 1)
-    R = np.array([p.radius_m + half for p in route])
+    R = np.array([drive.centreline_radius_m(p) for p in route])
     sg = np.array([float(p.side) for p in route])
     d = next(i for i, p in enumerate(route) if p.drive.kind == "speed")
     # S = T - rho A Phi^2 lam of the run's spans (Phi from the driver's speed and arriving span)

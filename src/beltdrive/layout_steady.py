@@ -122,6 +122,7 @@ from .analytic import (
     _stretch_from_S,
     final_value,
     pulley_json,
+    steady_state_from_drive,
     stretch_from_tension,
     tension_from_stretch,
 )
@@ -134,6 +135,7 @@ __all__ = [
     "NoTensionerEquilibrium",
     "layout_steady_state",
     "needs_layout_solver",
+    "steady_state_of",
     "hub_loads",
     "layout_path",
     "format_layout_table",
@@ -304,8 +306,7 @@ def layout_path(drive, arm_angles: dict[str, float] | None = None) -> BeltPath:
             centres.append(_arm_centre(p, arm_angles[p.name]))
         else:
             centres.append(np.array(p.center_m, dtype=float))
-    half = 0.5 * drive.belt.thickness_m
-    return belt_path(centres, [p.radius_m + half for p in route], names=[p.name for p in route],
+    return belt_path(centres, [drive.centreline_radius_m(p) for p in route], names=[p.name for p in route],
                      sides=[p.side for p in route])
 
 
@@ -518,8 +519,7 @@ class _Layout:
         self.rhoA = b.density_kg_m3 * b.area_m2
         self.law = constitutive
         self.centrifugal = centrifugal
-        half = 0.5 * b.thickness_m
-        self.R = np.array([p.radius_m + half for p in self.route])
+        self.R = np.array([drive.centreline_radius_m(p) for p in self.route])
         # bending stiffness EI [N m^2] and the wraps' force offsets c_i = EI / (2 R_i^2) [N]
         self.EI = float(b.youngs_modulus_Pa * b.inertia_m4) if bending else 0.0
         self.cb = BENDING_FORCE_FACTOR * self.EI / (2.0 * self.R ** 2)
@@ -1002,6 +1002,18 @@ def _rest_state(lay: "_Layout") -> RestState:
     path = layout_path(drive, {pt.name: th})
     T, _ = _rest_tension(lay, path, L_nat)
     return RestState(T, L_nat, path, th)
+
+
+def steady_state_of(drive, closure: str = "length", constitutive: str = "ancf", *, centrifugal: bool = True,
+                    bending: bool = True):
+    """The steady state ``beltdrive analytic`` gives ``drive``: :func:`layout_steady_state` where
+    :func:`needs_layout_solver`, else the two-pulley theory
+    (:func:`beltdrive.analytic.steady_state_from_drive`, which has no bending stiffness).  Raises
+    what they raise (:class:`GrossSlip` beyond the belt's capacity)."""
+    if needs_layout_solver(drive):
+        return layout_steady_state(drive, closure=closure, constitutive=constitutive, centrifugal=centrifugal,
+                                   bending=bending)
+    return steady_state_from_drive(drive, closure=closure, constitutive=constitutive, centrifugal=centrifugal)
 
 
 def layout_steady_state(drive, closure: str = "length", constitutive: str = "ancf", *,

@@ -4,7 +4,7 @@
 
 The belt is meshed uniformly: every element has the length L = (path length) / (elements) of
 the mounted belt, and its contact points (``contact.points``, two per element by default) are
-L / n_points apart.  A pulley of radius R sees an element over the angle L / R.  Two things a
+L / n_points apart.  A pulley of radius R sees an element over the angle L / R.  Three things a
 coarse mesh leaves unresolved (README, *Mesh resolution*, with the runs):
 
 * the wrap itself (:data:`MAX_ELEMENT_ANGLE_DEG`): each element lands on the pulley as a
@@ -30,8 +30,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 
-__all__ = ["WrapResolution", "wrap_resolution", "wrap_resolution_or_none", "mesh_warnings", "MAX_ELEMENT_ANGLE_DEG", "MIN_POINTS_ON_WRAP",
-           "BENDING_SHARE_LIMIT"]
+__all__ = ["WrapResolution", "wrap_resolution", "wrap_resolution_or_empty", "mesh_warnings",
+           "MAX_ELEMENT_ANGLE_DEG", "MIN_POINTS_ON_WRAP", "BENDING_SHARE_LIMIT"]
 
 #: the largest angle [deg] an element may span on a pulley before the run warns
 MAX_ELEMENT_ANGLE_DEG = 20.0
@@ -129,7 +129,7 @@ def wrap_resolution(drive) -> list[WrapResolution]:
     return out
 
 
-def wrap_resolution_or_none(drive) -> list[WrapResolution]:
+def wrap_resolution_or_empty(drive) -> list[WrapResolution]:
     """:func:`wrap_resolution`, or an empty list where the layout's path cannot be built for it
     (a run, its summary and its report must not stop on a guide to the mesh)."""
     from .geometry import GeometryError
@@ -144,7 +144,7 @@ def mesh_warnings(drive) -> list[str]:
     """One line per pulley whose wrap the mesh leaves unresolved (``beltdrive run`` prints them
     before it starts)."""
     lines = []
-    for w in wrap_resolution_or_none(drive):
+    for w in wrap_resolution_or_empty(drive):
         if w.warnings:
             lines.append(f"mesh on pulley {w.pulley!r} (R = {w.radius_m:g} m, {w.elements_on_wrap:.1f} elements of "
                          f"{1e3 * w.element_length_m:.1f} mm over its {w.wrap_deg:.0f} deg wrap): "

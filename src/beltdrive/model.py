@@ -548,12 +548,10 @@ class Drive(_Strict):
         by = {p.name: p for p in self.pulleys}
         return [by[n] for n in self.belt.route]
 
-    def centreline_radius_m(self, pulley: "Pulley | str") -> float:
-        """The radius the belt's centreline runs at on ``pulley`` (a pulley or its name) [m]:
-        ``radius_m + belt.thickness_m / 2`` on inner and back wraps alike (README, *Contact model
-        for the thickness*); the engine's contact radius, torque arm and stick-arc speed."""
-        if isinstance(pulley, str):
-            pulley = next(p for p in self.pulleys if p.name == pulley)
+    def centreline_radius_m(self, pulley: "Pulley") -> float:
+        """The radius the belt's centreline runs at on ``pulley`` [m]: ``radius_m +
+        belt.thickness_m / 2`` on inner and back wraps alike (README, *Contact model for the
+        thickness*); the engine's contact radius, torque arm and stick-arc speed."""
         return pulley.radius_m + 0.5 * self.belt.thickness_m
 
     @property

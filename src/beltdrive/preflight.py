@@ -24,10 +24,12 @@ MAX_MOUNTED_STRAIN = 0.3
 
 
 def _interval_warning(drive) -> str | None:
+    from .engine.integrate import SaveAt
+
     sol = drive.solver
     if sol.output_interval_s is None:
         return None
-    k = max(1, int(round(sol.output_interval_s / sol.step_s)))
+    k = SaveAt.interval(sol.output_interval_s, sol.step_s).every
     if abs(k * sol.step_s - sol.output_interval_s) <= MAX_INTERVAL_ROUNDING * sol.output_interval_s:
         return None
     return (f"solver.output_interval_s = {sol.output_interval_s:g} s is not a whole number of steps of "

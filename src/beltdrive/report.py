@@ -34,7 +34,7 @@ from .analytic import AnalyticError, GrossSlip, steady_state_from_drive
 from .engine.constants import SET_OPEN, SET_SLIDING, SET_STICKING
 from .geometry import stretch_from_tension
 from .layout_checks import LIMITS, steady_checks, window_steady
-from .layout_steady import layout_steady_state, needs_layout_solver
+from .layout_steady import needs_layout_solver, steady_state_of
 from .model import Drive, parse_drive
 from .mesh_check import mesh_warnings
 from .profiles import final_value
@@ -755,13 +755,10 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
         except (AnalyticError, KeyError, ValueError):  # no steady state of the layout theory
             loss_bend = None
         # creep theory's word on the load: beyond the belt's torque capacity the drive slips grossly
-        # (the layout theory where the two-pulley one leaves something out: groove angles, a
-        # thickness, bearing damping; beltdrive analytic makes the same choice)
+        # (beltdrive analytic's theory: the layout theory where the two-pulley one leaves something
+        # out, groove angles, a thickness, bearing damping)
         try:
-            if needs_layout_solver(drive):
-                layout_steady_state(drive)
-            else:
-                steady_state_from_drive(drive)
+            steady_state_of(drive)
         except GrossSlip as exc:
             rep["gross_slip"] = {"required_Nm": exc.required_Nm, "capacity_Nm": exc.capacity_Nm, "pulley": exc.pulley,
                                  "slack_span": getattr(exc, "span", None)}

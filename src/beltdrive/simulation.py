@@ -26,7 +26,7 @@ from .engine.constants import Status
 from .engine.integrate import IntegrationResult, SaveAt, integrate, step_count
 from .engine.output import contact_summary
 from .kernel_cache import prepare as prepare_kernels
-from .mesh_check import wrap_resolution_or_none
+from .mesh_check import wrap_resolution_or_empty
 from .model import Drive
 from .outdir import RUN_FILES, remove_derived
 from .results import STATUS_RUNNING, Recorder, ResultsFile, write_results, write_summary
@@ -481,7 +481,7 @@ def make_summary(sysm, rec: Recorder, res: IntegrationResult, t_end: float) -> d
             "torque_mean_Nm": _f(tq[k]) if tq is not None else None,
         }
     # how finely the mesh resolves each wrap (beltdrive.mesh_check)
-    for w in wrap_resolution_or_none(drive):
+    for w in wrap_resolution_or_empty(drive):
         if w.pulley in pulleys:
             pulleys[w.pulley]["mesh"] = w.as_dict()
     ax = rec.window_mean("axial_force_N", window)
