@@ -21,7 +21,8 @@ report`` prints beside a run's ratio):
   |f_T| < ``release`` mu f_N (1: exact Coulomb friction holds the point to its cone; Moreau-Jean's
   step lets the last point go at about 0.66, docs/stick_zone_friction.md item 9);
 * the report's ratio on those samples, on the report's bins and on bins shifted by 1-4 deg
-  (``bin_offset_deg``, docs/stick_zone_friction.md item 11);
+  (``bin_offset_deg``, docs/stick_zone_friction.md item 11; ``--offset-step 0.5``: by 0.5-4.5 deg,
+  item 20);
 * with ``--average-s``, the samples as the means of each point's forces over that time before
   the sample (Moreau-Jean's interval means: 1e-3 s in the paper's example), its set that at
   the sample.
@@ -74,6 +75,7 @@ def rows_for(path: str, settings: list[str], elements: int, release: float, phas
                      "spacing_deg": sc["spacing_deg"],
                      "stick_arc_deg": sc["stick_arc_deg"], "zone_deg": sc["zone_deg"], "ratio": sc["ratio"],
                      "core_ratio": sc["core_ratio"], "ratio_over_bin_offsets": [offsets[0], offsets[-1]],
+                     "bin_offsets_deg": list(offsets), "ratio_by_bin_offset": ratios,
                      "ratio_min": min(ratios), "ratio_max": max(ratios)})
     return rows
 
@@ -144,7 +146,8 @@ def _summary(r: dict) -> str:
     return (f"{r['pulley']:8s} {r['elements']:4d} el, release {r['release']:.2f}, means over {r['average_s']:g} s: "
             f"spacing {r['spacing_deg']:5.2f} "
             f"deg, zone {r['zone_deg'][0]:.0f}-{r['zone_deg'][1]:.0f} deg (stick arc {r['stick_arc_deg']:.1f}), ratio "
-            f"{r['ratio']:.3f} (5 deg bins shifted 0-4 deg: {r['ratio_min']:.3f}-{r['ratio_max']:.3f}), core {core}")
+            f"{r['ratio']:.3f} (5 deg bins shifted {r['ratio_over_bin_offsets'][0]:g}-{r['ratio_over_bin_offsets'][1]:g} deg: "
+            f"{r['ratio_min']:.3f}-{r['ratio_max']:.3f}), core {core}")
 
 
 def main(argv=None) -> int:
@@ -160,8 +163,11 @@ def main(argv=None) -> int:
     ap.add_argument("--compare", type=Path, metavar="RUN_DIR", default=None,
                     help="a run's output: its sticking fraction and friction utilisation along the wrap against "
                          "the ideal contact's on its mesh (the drive is the run's; --elements is not used)")
+    ap.add_argument("--offset-step", type=float, default=1.0,
+                    help="step of the bin offsets, from 0 to below 5 deg (the report's bins are 5 deg wide) [deg]")
     ap.add_argument("--json", type=Path, default=None)
     a = ap.parse_args(argv)
+    offsets = tuple(float(o) for o in np.arange(0.0, 5.0 - 1e-9, a.offset_step))
     if a.compare is not None:
         rows = []
         for rel in (float(v) for v in a.release.split(",")):
@@ -170,7 +176,7 @@ def main(argv=None) -> int:
     rows = []
     for rel in (float(v) for v in a.release.split(",")):
         for n in (int(v) for v in a.elements.split(",")):
-            new = rows_for(a.drive, a.set, n, rel, a.phases, a.average_s)
+            new = rows_for(a.drive, a.set, n, rel, a.phases, a.average_s, offsets)
             rows += new
             print("\n".join(_summary(r) for r in new), flush=True)
     return append_rows(a.json, rows)

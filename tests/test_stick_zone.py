@@ -336,6 +336,21 @@ def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
     assert ideal_stick_friction_scatter(_drive()) is None
 
 
+def test_ideal_point_contact_misses_the_target_at_32_elements_on_every_bin_grid():
+    """Where issue 13 stands (docs/stick_zone_friction.md, item 20): at 32 elements on the paper's
+    drive, creep theory's forces lumped exactly at the two contact points per element, each
+    point sticking until its friction reaches the Coulomb cone, give a ratio above 0.05 on every
+    grid of 5 deg bins (shifted 0-4.5 deg), on per-step samples and on 1 ms means alike; at 40
+    elements the 1 ms means fall below 0.05 on some grids, per-step samples on none."""
+    drive = {n: _paper_drive(n) for n in (32, 40)}
+    offsets = np.arange(0.0, 5.0, 0.5)
+    for n, average_s, above in ((32, 0.0, True), (32, 1e-3, True), (40, 0.0, True), (40, 1e-3, False)):
+        ratios = np.array([[sc["ratio"] for sc in ideal_stick_friction_scatter(
+            drive[n], average_s=average_s, bin_deg=5.0, bin_offset_deg=o).values()] for o in offsets])
+        assert ratios.shape == (10, 2)
+        assert (ratios.min() > 0.05) == above, (n, average_s, ratios.min())
+
+
 @pytest.mark.parametrize("integrator", ["rk4", "moreau_jean"])
 def test_report_prints_the_ideal_point_contact_beside_the_ratio(tmp_path, capsys, integrator):
     """``beltdrive report`` of a short run of the paper's drive prints the ideal point contact's
