@@ -24,16 +24,15 @@ __all__ = ["build", "belt_path_of", "natural_length_of", "contact_points", "cont
 
 def belt_path_of(drive: Drive) -> geometry.BeltPath:
     """The belt's initial path: a ring, or the tangent path of the belt's centreline around the
-    route's pulleys (radius ``radius_m + belt.thickness_m / 2``, back wraps on crossed tangents)."""
+    route's pulleys (at :meth:`Drive.centreline_radius_m`, back wraps on crossed tangents)."""
     if not drive.pulleys:
         ring = drive.belt.ring
         return geometry.ring_path(ring.center_m, ring.radius_m)
     from ..model import _geom_centre
 
     route = drive.route
-    half = 0.5 * drive.belt.thickness_m
     sides = [p.side for p in route]
-    return geometry.belt_path([_geom_centre(p) for p in route], [p.radius_m + half for p in route],
+    return geometry.belt_path([_geom_centre(p) for p in route], [drive.centreline_radius_m(p) for p in route],
                               names=[p.name for p in route], sides=sides if min(sides) < 0 else None)
 
 
@@ -67,12 +66,11 @@ def _pulleys(drive: Drive, g: np.ndarray) -> PulleyModel:
     ecc = np.array([p.eccentricity_m for p in ps], dtype=float).reshape(-1, 2)
     mass = np.array([p.mass_kg for p in ps], dtype=float)
     kind = np.array([DRIVE_KINDS[p.drive.kind] for p in ps], dtype=np.int64)
-    half = 0.5 * drive.belt.thickness_m
     st = [p.drive for p in ps]
     return PulleyModel(
         P=np.ascontiguousarray(np.array([p.center_m for p in ps], dtype=float).reshape(-1, 2)),
         ecc=np.ascontiguousarray(ecc),
-        radius=np.array([p.radius_m + half for p in ps], dtype=float),
+        radius=np.array([drive.centreline_radius_m(p) for p in ps], dtype=float),
         mass=mass,
         J_P=np.array([p.inertia_kg_m2 for p in ps], dtype=float) + mass * np.sum(ecc**2, axis=1),
         kind=kind,
