@@ -7,7 +7,7 @@ Runs ``examples/cepon2009_moreau.toml`` with the driver's profile replaced by Eq
 for each ``THETA:STEP`` of ``--cases``, fits ``T(t) = c + a cos(20 pi t) + b sin(20 pi t)`` by least
 squares to each span's ``span_tension_N`` over the window 1.0-1.5 s, and prints the amplitude
 ``A = hypot(a, b)`` and the phase ``phi = atan2(-b, a)`` [deg] of ``T = c + A cos(20 pi t + phi)``
-(the README's convention) beside the RK4 values of the README (5e-6 s, the paper's method).  Too long for the test
+(the README's convention) beside the RK4 values of docs/moreau_jean.md (5e-6 s, the paper's method).  Too long for the test
 suite (about 15-40 s per case).
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=src python benchmarks/mj_excitation.py --cases 0.6:5e-5,0.503:5e-5
@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "cepon2009_moreau.toml"
 WINDOW = (1.0, 1.5)
 FREQ_HZ = 10.0
-#: RK4 at 5e-6 s (README, *Excitation of Eq. (43)*): amplitude [N], phase [deg] per span
+#: RK4 at 5e-6 s (docs/moreau_jean.md, *Excitation of Eq. (43)*): amplitude [N], phase [deg] per span
 RK4 = {"tight": (106.22, -0.72), "slack": (70.03, 176.40)}
 
 

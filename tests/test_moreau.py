@@ -332,7 +332,7 @@ def test_spinning_ring_keeps_its_hoop_tension_at_theta_one_half():
     settles at the hoop tension of a rotating string, T + 0.84 N = m v^2, 90.0 N (see the
     example).  With theta = 1/2 (no numerical damping of the rotation) at 1e-4 s, five times
     the stable RK4 step, Moreau-Jean holds it within 1 % (measured 90.5 N; theta > 1/2 damps the
-    rotation: README, *Moreau-Jean time stepping*)."""
+    rotation: docs/moreau_jean.md, *Not done*)."""
     from beltdrive.simulation import simulate
 
     d = load_drive(EXAMPLES / "spinning_ring.toml")

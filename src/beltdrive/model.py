@@ -414,7 +414,7 @@ class Solver(_Strict):
     of the Kelvin damping ringing), and ``gap_stabilisation`` the fraction gamma of a contact
     point's gap that a step closes (the Signorini condition ``U_N+ + gamma g / (h theta) >= 0``;
     1 closes it in one step and leaves the point moving away at g / (h theta), which makes the
-    edge points of a wrap flap at long steps; default 0.5, README *Moreau-Jean time stepping*),
+    edge points of a wrap flap at long steps; default 0.5, docs/moreau_jean.md, *What held the step*),
     both unused by RK4.  ``gap_projection_m`` (RK4 only; None, the default: off, the paper's
     method): an RK4 step after which a contact point of the continuous set lies deeper than
     twice this below its pulley's surface [m] ends with the belt's positions projected so that

@@ -89,8 +89,8 @@ MAX_STALLS = 2
 #: factor (Sherman-Morrison-Woodbury), so a round costs a fraction of one dense Lemke run on the
 #: formed Delassus matrix, which at 160 elements and long steps took most of the step's time;
 #: raised from 40 / 12 on 2026-12-25 for fine meshes on large wraps, where Lemke's algorithm on
-#: the formed matrix (size 1728 at 480 elements on a 0.2 m pulley) costs seconds per call (README,
-#: *Moreau-Jean time stepping*, "Pivoting")
+#: the formed matrix (size 1728 at 480 elements on a 0.2 m pulley) costs seconds per call
+#: (docs/moreau_jean.md, "Pivoting")
 MJ_MAX_PIVOT_ROUNDS = 200
 MJ_MAX_STALLS = 60
 #: Lemke's iteration limit is LEMKE_ITERATIONS_PER_ROW * (size + 1)
