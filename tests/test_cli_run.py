@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -78,6 +81,9 @@ def test_cli_run_t_end_override(ring_file, tmp_path, capsys):
     assert s["window_s"][1] == pytest.approx(4e-4)
     assert main(["run", str(ring_file), "--t-end", "-1", "--no-progress"]) == 2
     assert "--t-end" in capsys.readouterr().err
+    # shorter than one step (2e-5 s): refused as solver.t_end_s would be in the file
+    assert main(["run", str(ring_file), "--out", str(tmp_path / "one"), "--t-end", "1e-5", "--no-progress"]) == 2
+    assert "--t-end: must not be smaller than solver.step_s (2e-05 s)" in capsys.readouterr().err
 
 
 def test_cli_engine_option(ring_file, tmp_path, capsys):
@@ -89,3 +95,17 @@ def test_cli_engine_option(ring_file, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["run", str(ring_file), "--out", str(tmp_path / "python"), "--no-progress", "--engine", "python"])
     assert exc.value.code == 2
+
+
+def test_output_to_a_closed_pipe_ends_without_a_traceback(ring_file, tmp_path):
+    """``beltdrive report DIR | head``: when the reader goes away the command stops quietly
+    (exit status 1), not with a BrokenPipeError traceback."""
+    out = tmp_path / "out"
+    assert main(["run", str(ring_file), "--out", str(out), "--no-progress"]) == 0
+    r, w = os.pipe()
+    os.close(r)  # nobody reads
+    with os.fdopen(w, "w") as sink:
+        proc = subprocess.run([sys.executable, "-m", "beltdrive.cli", "report", str(out)], stdout=sink,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    assert "Traceback" not in proc.stderr and "BrokenPipeError" not in proc.stderr, proc.stderr
+    assert proc.returncode == 1

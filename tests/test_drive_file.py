@@ -70,6 +70,18 @@ def _no_contact_points(d):
     d["contact"]["points"] = []  # the belt would fall through the pulleys
 
 
+def _number_as_string(d):
+    d["pulleys"][0]["friction"] = "0.8"  # strict types: not converted to 0.8
+
+
+def _boolean_as_number(d):
+    d["pulleys"][0]["friction"] = True  # not taken as 1.0
+
+
+def _integer_as_string(d):
+    d["belt"]["elements"] = "40"
+
+
 # (case, where it is detected, words the message must contain: the field and the reason)
 CASES = [
     (_missing, "load", ["belt.density_kg_m3", "missing"]),
@@ -82,9 +94,13 @@ CASES = [
     (_infinite_modulus, "load", ["belt.youngs_modulus_Pa", "finite number"]),
     (_nan_centre, "load", ["pulleys.1.center_m.0", "finite number"]),
     (_no_contact_points, "load", ["contact.points", "at least 1 item"]),
+    (_number_as_string, "load", ["pulleys.0.friction", "valid number"]),
+    (_boolean_as_number, "load", ["pulleys.0.friction", "valid number"]),
+    (_integer_as_string, "load", ["belt.elements", "valid integer"]),
 ]
 IDS = ["missing-field", "negative-radius", "unknown-key", "overlapping-pulleys", "step-larger-than-end",
-       "clockwise-route", "pulley-inside-hull", "infinite-modulus", "nan-centre", "no-contact-points"]
+       "clockwise-route", "pulley-inside-hull", "infinite-modulus", "nan-centre", "no-contact-points",
+       "number-as-string", "boolean-as-number", "integer-as-string"]
 
 
 def _modified(case) -> dict:

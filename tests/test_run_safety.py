@@ -135,7 +135,7 @@ TIME_VARS = {"time", "theta_rad", "omega_rad_s", "drive_torque_Nm", "belt_torque
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["SIGINT", "SIGTERM", "SIGKILL"])
-def test_signal_leaves_readable_results_and_resume_reproduces_the_run(reference, tmp_path, sig):
+def test_signal_leaves_readable_results_and_resume_reproduces_the_run(reference, tmp_path, sig, capsys):
     drive, ref_dir = reference
     ref = _read_all(ref_dir / "results.nc")
     n_total = ref["time"].size
@@ -174,6 +174,7 @@ def test_signal_leaves_readable_results_and_resume_reproduces_the_run(reference,
     ck = load(out / CHECKPOINT)
     assert 0 < ck.n_samples <= n
     assert main(["report", str(out)]) == 2  # stopped before the averaging window: said, no traceback
+    assert "resume it with beltdrive run ... --resume" in capsys.readouterr().err  # it left a checkpoint
 
     assert main(["run", str(drive), "--out", str(out), "--no-progress", "--resume"]) == 0  # in this process
     whole = _read_all(out / "results.nc")
@@ -256,6 +257,11 @@ def test_absurd_step_stops_with_non_finite_state(tmp_path, capsys):
     # the failure measures the drive's stable step and says how far the step is beyond it
     assert 50 < f["where"]["step_to_stable"] < 200
     assert f["advice"].startswith("solver.step_s = 0.02 s is ") and "times the stable RK4 step" in f["advice"]
+    # the report of the failed run says what to do: mend the step and run again, no --resume
+    assert main(["report", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "it failed and leaves no checkpoint; solver.step_s = 0.02 s is " in err
+    assert err.rstrip().endswith("then run it again with beltdrive run ... --force)") and "--resume" not in err
 
 
 def test_unstable_step_stops_with_energy_growth(tmp_path, capsys):

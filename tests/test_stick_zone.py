@@ -475,6 +475,46 @@ def test_report_of_a_belt_running_against_its_route_mirrors_the_forward_run(tmp_
     assert rev["speed_loss_creep_kinematics_rad_s"] == pytest.approx(-fwd["speed_loss_creep_kinematics_rad_s"], rel=0.05)
 
 
+def test_a_belt_running_against_its_route_has_its_contact_measured_from_where_it_arrives(tmp_path):
+    """The paper's drive (a layout symmetric about the line of centres) turned backwards is its
+    forward run mirrored: with the contact measured in the running direction, from where the belt
+    arrives (``report.in_running_direction``), the reversed run's zones, stick-zone friction
+    (``summary.json`` and the report) and wrap figures read as the forward run's. Along the
+    route its stick zone would start where the belt leaves the pulley."""
+    from beltdrive.cli import main
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    reps, sums = {}, {}
+    for sign in (1.0, -1.0):
+        drive = _paper_drive(20, integrator="moreau_jean", step_s=1e-4, t_end_s=0.5, output_interval_s=1e-3)
+        d = drive.model_dump(mode="json", exclude_none=True)
+        for p in d["pulleys"]:
+            p["drive"]["profile"]["value"] *= sign
+        path = tmp_path / f"d{sign:+.0f}.toml"
+        path.write_text(drive_toml(parse_drive(d, name="paper")))
+        out = tmp_path / f"out{sign:+.0f}"
+        assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+        reps[sign] = steady_report(out)
+        sums[sign] = json.loads((out / "summary.json").read_text())
+    fwd, rev = reps[1.0], reps[-1.0]
+    assert rev["runs_against_route"] is not None
+    for name in ("driver", "driven"):
+        # measured: stick to 105.1 / 105.2 deg on the driver, 107.3 / 107.6 deg on the driven
+        # pulley, then slip to the exit (along the route the reversed run would slip first)
+        zf, zr = fwd["zones"][name], rev["zones"][name]
+        assert [z[0] for z in zr] == [z[0] for z in zf] == ["stick", "slip"]
+        assert np.allclose([z[1:] for z in zr], [z[1:] for z in zf], atol=1.5)
+        f, r = fwd["stick_friction_scatter"][name], rev["stick_friction_scatter"][name]
+        assert r["samples"] > 1000 and f["samples"] > 1000
+        assert r["f_N_mean_N_m"] == pytest.approx(f["f_N_mean_N_m"], rel=0.01)  # 10.46 / 10.49 kN/m on the driver
+        assert np.sign(r["f_T_mean_N_m"]) == np.sign(f["f_T_mean_N_m"])  # friction in the running direction
+        # summary.json carries the report's ratio (0.19 / 0.16 and 0.20 / 0.19 at 20 elements)
+        assert sums[-1.0]["pulleys"][name]["stick_friction_scatter_ratio"] == pytest.approx(r["ratio"], rel=1e-12)
+    assert main(["plot", str(tmp_path / "out-1")]) == 0
+    assert (tmp_path / "out-1" / "plots" / "wrap_driver.png").exists()
+
+
 def test_the_place_means_line_splits_couple_and_mean():
     """Two places of one sign are a mean friction with a smaller couple, not a couple alone."""
     from beltdrive.report import place_means_line

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -89,8 +90,15 @@ def _run(args: argparse.Namespace) -> int:
         unsupported = simulator_unsupported(drive)
         if unsupported:
             raise DriveFileError("\n".join(unsupported))
-        if args.t_end is not None and args.t_end <= 0:
-            raise DriveFileError("--t-end: must be positive")
+        if args.t_end is not None:  # the checks solver.t_end_s has in the file (model.Solver)
+            sv = drive.solver
+            if args.t_end <= 0:
+                raise DriveFileError("--t-end: must be positive")
+            if args.t_end < sv.step_s:
+                raise DriveFileError(f"--t-end: must not be smaller than solver.step_s ({sv.step_s:g} s)")
+            if sv.output_interval_s is not None and args.t_end < sv.output_interval_s:
+                raise DriveFileError(f"--t-end: must not be smaller than solver.output_interval_s "
+                                     f"({sv.output_interval_s:g} s)")
         system = _compile(drive, args.engine)
     except DriveFileError as exc:
         print(f"error: {args.drive}:\n  " + str(exc).replace("\n", "\n  "), file=sys.stderr)
@@ -167,14 +175,13 @@ def _report(args: argparse.Namespace) -> int:
         return 2
     if summ.get("status") == "running":
         print(f"error: {d}: the run has not finished (summary.json status 'running': it is still running, or it "
-              "was killed; resume it with beltdrive run ... --resume)", file=sys.stderr)
+              f"was killed; {_how_to_go_on(d, summ)})", file=sys.stderr)
         return 2
     if summ.get("complete") is False:
         t_stop, window = summ.get("t_end_s"), summ.get("window_s")
         if t_stop is None or window is None or t_stop < window[0]:
             print(f"error: {d}: the run is incomplete (status {summ.get('status')!r}) and stopped before its "
-                  f"averaging window {window} s: nothing to report (resume it with beltdrive run ... --resume)",
-                  file=sys.stderr)
+                  f"averaging window {window} s: nothing to report ({_how_to_go_on(d, summ)})", file=sys.stderr)
             return 2
         print(f"note: {d}: the run is incomplete (status {summ.get('status')!r}, stopped at t = {t_stop:.6g} s); "
               "the report covers the samples of the window up to there", file=sys.stderr)
@@ -189,7 +196,32 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _how_to_go_on(d: Path, summ: dict) -> str:
+    """What to do with the incomplete run in ``d`` (its ``summary.json`` ``summ``): resume it
+    where a checkpoint is left, else run it again; a failed run after mending what its
+    ``failure`` block names."""
+    from .checkpoint import CHECKPOINT
+
+    if (d / CHECKPOINT).is_file():
+        return "resume it with beltdrive run ... --resume"
+    if summ.get("status") == "failed":
+        advice = (summ.get("failure") or {}).get("advice")
+        return ("it failed and leaves no checkpoint; " + (f"{advice}; " if advice else "")
+                + "then run it again with beltdrive run ... --force")
+    return "it leaves no checkpoint to resume from: run it again with beltdrive run ... --force"
+
+
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except BrokenPipeError:  # the reader of the output went away (``beltdrive report DIR | head``)
+        # stdout to /dev/null, so that Python's flush at exit does not fail again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command == "run":

@@ -38,6 +38,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     ValidationError,
@@ -67,11 +68,20 @@ class DriveFileError(ValueError):
 
 
 class _Strict(BaseModel):
-    # unknown keys refused; inf and nan refused in every float ("Input should be a finite number")
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # unknown keys refused; inf and nan refused in every float ("Input should be a finite number");
+    # strict types: a number written as a string or a boolean ("0.8", true) is refused, not
+    # converted ("Input should be a valid number"), and an integer key takes integers only
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
 
-Vec2 = tuple[float, float]
+def _as_tuple(v):
+    """A TOML array (a list) for a fixed-length field; strict types take tuples only."""
+    return tuple(v) if isinstance(v, list) else v
+
+
+#: a pair of numbers, written as a TOML array [x, y]
+Pair = Annotated[tuple[float, float], BeforeValidator(_as_tuple)]
+Vec2 = Pair
 PosFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
 
@@ -222,7 +232,7 @@ class Tensioner(_Strict):
     preload_Nm: float
     damping_N_m_s: NonNegFloat = 0.0
     friction_torque_Nm: NonNegFloat = 0.0
-    angle_range_rad: tuple[float, float]
+    angle_range_rad: Pair
 
     @field_validator("angle_range_rad")
     @classmethod
@@ -451,7 +461,7 @@ class Solver(_Strict):
 class Output(_Strict):
     """What to record.  ``window_s`` = [start, end] of the steady-state averaging window."""
 
-    window_s: tuple[float, float] | None = None
+    window_s: Pair | None = None
     nodes: bool = True
     belt_points_per_element: Annotated[int, Field(ge=1, le=8)] = 1
     #: samples held in memory before they are appended to results.nc

@@ -97,10 +97,11 @@ def _wrap_figure(run: Run, k: int):
     """Contact quantities over the wrap of pulley ``k`` in the averaging window."""
     from matplotlib.patches import Patch
 
-    from .report import runs_against_route, zones_along_wrap
+    from .report import in_running_direction, runs_against_route, zones_along_wrap
 
     plt = _pyplot()
-    ds = run.ds
+    # a belt run against its route: wrap angles from where it arrives, friction in its running direction
+    ds = in_running_direction(run.ds, run.drive, runs_against_route(run.drive, run.summary))
     w0, w1 = run.window
     name = run.pulley_names[k]
     z = zones_along_wrap(ds, k, (w0, w1))
@@ -137,11 +138,7 @@ def _wrap_figure(run: Run, k: int):
     handles += [Patch(color=STICK_COLOUR, alpha=0.3, label="stick zone"),
                 Patch(color=SLIP_COLOUR, alpha=0.3, label="slip zone")]
     axes[0].legend(handles=handles, loc="best", fontsize=8, ncol=2)
-    if runs_against_route(run.drive, run.summary):  # wrap angles and f_T are along the route
-        axes[-1].set_xlabel("wrap angle along the route, from where the belt leaves the pulley "
-                            "(it runs against its route) [deg]")
-    else:
-        axes[-1].set_xlabel("wrap angle from the belt's arrival point, in the running direction [deg]")
+    axes[-1].set_xlabel("wrap angle from the belt's arrival point, in the running direction [deg]")
     zones = ", ".join(f"{lab} {a:.0f}-{b:.0f} deg" for lab, a, b in z["zones"]) or "no contact in the window"
     axes[0].set_title(f"{run.drive.name}: contact on pulley '{name}', window {w0:g}-{w1:g} s\n{zones}",
                       fontsize=10)

@@ -684,13 +684,39 @@ def _drive_of(ds):
 def runs_against_route(drive: Drive, summary: dict) -> dict | None:
     """``{"pulley", "omega_rad_s"}`` of the speed-driven pulley where it turns the belt against its
     route over the window (clockwise on an inner wrap, counterclockwise on a back wrap; the route
-    goes counterclockwise around the layout), else None.  The contact's wrap angles and f_T are
-    along the route: such a run has them from where the belt leaves each pulley."""
+    goes counterclockwise around the layout), else None.  The contact's wrap angles and f_T of
+    ``results.nc`` are along the route: such a run has them from where the belt leaves each
+    pulley (:func:`in_running_direction` turns them into the running direction)."""
     for p in drive.pulleys:
         if p.drive.kind == "speed":
             om = (summary.get("pulleys", {}).get(p.name) or {}).get("omega_mean_rad_s") or 0.0
             return {"pulley": p.name, "omega_rad_s": om} if om * p.side < 0.0 else None
     return None
+
+
+def in_running_direction(ds, drive: Drive, against: dict | None):
+    """``ds`` itself where the belt runs along its route (``against`` None, as
+    :func:`runs_against_route` gives it); else a copy whose contact variables are measured in the
+    running direction, as those of a run along its route are: each point's wrap angle from where
+    the belt arrives (the pulley's wrap angle on the initial path less its angle along the route)
+    and the tangential quantities ``f_T_N_m``, ``lambda_T_N`` and ``gT_dot_m_s`` with their signs
+    turned.  The zones, the stick-zone friction and the figures over the wrap then read the same
+    whichever way the belt runs."""
+    if against is None or "contact_wrap_angle_rad" not in ds:
+        return ds
+    from .engine.build import belt_path_of
+
+    path = belt_path_of(drive)
+    by_name = dict(zip(path.names, (a.wrap for a in path.arcs)))
+    wrap = np.array([by_name.get(p.name, np.nan) for p in drive.pulleys], dtype=float)
+    pulley = ds["contact_pulley"].values
+    own = np.where(pulley >= 0, wrap[np.clip(pulley, 0, None)], np.nan)
+    out = ds.copy()
+    out["contact_wrap_angle_rad"] = ds["contact_wrap_angle_rad"].copy(data=own - ds["contact_wrap_angle_rad"].values)
+    for var in ("f_T_N_m", "lambda_T_N", "gT_dot_m_s"):
+        if var in ds:
+            out[var] = -ds[var]
+    return out
 
 
 def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> dict:
@@ -723,6 +749,7 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     speed = [i for i, p in enumerate(pul) if p.drive.kind == "speed"]
     against = runs_against_route(drive, summary)
     rep["runs_against_route"] = against
+    ds = in_running_direction(ds, drive, against)
     if len(pul) == 2 and len(speed) == 1 and len(spans) == 2:
         a = speed[0]
         b = 1 - a
@@ -856,8 +883,8 @@ def format_report(rep: dict) -> str:
     if rep.get("runs_against_route"):
         ag = rep["runs_against_route"]
         lines.append(f"  the belt runs against its route ({ag['pulley']} turns at {ag['omega_rad_s']:.6g} rad/s): the wrap "
-                     "angles, zones and stick-zone numbers below are measured along the route, from where the belt "
-                     "leaves each pulley; creep kinematics takes the spans in the running direction")
+                     "angles, zones and stick-zone numbers below are measured in the running direction, from where "
+                     "the belt arrives on each pulley; creep kinematics takes the spans in the running direction")
     if "tight_N" in rep:
         row("driver torque (mean)", rep["driver_torque_mean_Nm"], "N m")
         row("tight span tension", rep["tight_N"], "N")

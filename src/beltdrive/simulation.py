@@ -378,14 +378,16 @@ def add_stick_friction_scatter(summary: dict, ds, drive: Drive | None = None) ->
     Also ``pulleys.NAME.window_max_penetration_m`` and ``window_median_penetration_m``, the
     deepest and the median depth of the pulley's closed points over the window
     (:func:`beltdrive.report.window_penetration`; None without a closed sample)."""
-    from .report import (contact_force_samples, ideal_average_s, ideal_stick_friction_scatter, stick_friction_scatter,
-                         window_penetration)
+    from .report import (contact_force_samples, ideal_average_s, ideal_stick_friction_scatter, in_running_direction,
+                         runs_against_route, stick_friction_scatter, window_penetration)
 
     if ds.sizes.get("time", 0) == 0 or "contact_set" not in ds:
         return
     window = tuple(summary["window_s"])
     ideal = None
     if drive is not None:
+        # a belt run against its route: its wrap angles from where it arrives, as the report's
+        ds = in_running_direction(ds, drive, runs_against_route(drive, summary))
         cfs = contact_force_samples(ds, drive)
         summary["contact_force_samples"] = cfs
         ideal = ideal_stick_friction_scatter(drive, average_s=ideal_average_s(cfs))
