@@ -370,6 +370,7 @@ def test_cli_errors_and_gross_slip(tmp_path, capsys):
     assert cli(["analytic", str(_write(tmp_path, heavy, "h.toml"))]) == 3
     err = capsys.readouterr().err
     assert err.startswith("gross slip: required torque 500 N m exceeds capacity ")
+    assert "slips on its whole wrap)" in err  # the pulley named, as for any layout
     assert "Traceback" not in err
 
 

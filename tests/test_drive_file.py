@@ -78,6 +78,10 @@ def _boolean_as_number(d):
     d["pulleys"][0]["friction"] = True  # not taken as 1.0
 
 
+def _duplicate_names(d):
+    d["pulleys"][1]["name"] = d["pulleys"][0]["name"]
+
+
 def _integer_as_string(d):
     d["belt"]["elements"] = "40"
 
@@ -97,10 +101,11 @@ CASES = [
     (_number_as_string, "load", ["pulleys.0.friction", "valid number"]),
     (_boolean_as_number, "load", ["pulleys.0.friction", "valid number"]),
     (_integer_as_string, "load", ["belt.elements", "valid integer"]),
+    (_duplicate_names, "load", ["pulleys: the names must be unique", "'driver'"]),
 ]
 IDS = ["missing-field", "negative-radius", "unknown-key", "overlapping-pulleys", "step-larger-than-end",
        "clockwise-route", "pulley-inside-hull", "infinite-modulus", "nan-centre", "no-contact-points",
-       "number-as-string", "boolean-as-number", "integer-as-string"]
+       "number-as-string", "boolean-as-number", "integer-as-string", "duplicate-names"]
 
 
 def _modified(case) -> dict:

@@ -330,3 +330,12 @@ def test_place_belt_errors() -> None:
         place_belt(p, 0, 0.5)
     with pytest.raises(ValueError):
         place_belt(p, 10, 0.0)
+
+
+def test_a_pulley_inside_the_loop_is_named_alone():
+    """An idler placed inside the belt loop on the slack span (its circle short of the span the
+    driver and the driven pulley would have without it): the message names that idler only."""
+    with pytest.raises(GeometryError) as exc:
+        belt_path([(0.0, 0.0), (0.2, -0.02), (0.4, 0.0)], [0.08, 0.04, 0.08], names=["driver", "idler", "driven"])
+    msg = str(exc.value)
+    assert "cannot wrap pulley 'idler' on its inner side" in msg and "'driver'" not in msg and "'driven'" not in msg

@@ -742,3 +742,40 @@ def test_report_of_a_v_belt_takes_the_wedge_friction_of_the_layout_theory(tmp_pa
     rep = steady_report(tmp_path / "out")
     assert "gross_slip" not in rep
     assert all(sc["ideal_ratio"] is None for sc in rep["stick_friction_scatter"].values())
+
+
+def test_report_adds_the_belt_momentum_flux_to_the_load_at_high_speed(tmp_path, capsys):
+    """At 40 m/s (the paper's belt, 300 N mounted, 10 N m) the spans' tension difference exceeds
+    load / R by the belt's momentum flux, its mass flow times the speed change between the spans
+    (the pulley's torque balance R [(T_t - mdot v_t) - (T_s - mdot v_s)] = load): ~1.8 N here.
+    The report's sum closes the balance to a tenth of that; the flux is the one computed from
+    the run's own speeds and tensions."""
+    from beltdrive.cli import main
+    from beltdrive.geometry import stretch_from_tension
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    drive = _paper_drive(40, integrator="moreau_jean", theta=0.503, step_s=5e-5, t_end_s=0.6, output_interval_s=1e-3)
+    d = drive.model_dump(mode="json", exclude_none=True)
+    d["belt"]["initial_tension_N"] = 300.0
+    d["pulleys"][0]["drive"]["profile"] = {"type": "ramp", "value": 492.3, "ramp_time_s": 0.3}
+    d["pulleys"][1]["drive"]["profile"] = {"type": "ramp", "value": -10.0, "ramp_time_s": 0.3}
+    d["output"] = {"window_s": [0.45, 0.6]}
+    path = tmp_path / "fast.toml"
+    path.write_text(drive_toml(parse_drive(d, name="fast")))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+    assert main(["report", str(out)]) == 0
+    text = capsys.readouterr().out
+    rep = steady_report(out)
+    s = json.loads((out / "summary.json").read_text())
+    R = 0.08125
+    om = {n: s["pulleys"][n]["omega_mean_rad_s"] for n in ("driver", "driven")}
+    T = {sp["to"]: sp["tension_mean_N"] for sp in s["spans"]}  # the tight span arrives at the driver
+    lam = stretch_from_tension(1.0e8 * 1.0e-4, T["driver"])
+    flux = 1036.0 * 1.0e-4 * om["driver"] * R / lam * (om["driver"] - om["driven"]) * R
+    assert rep["momentum_flux_difference_N"] == pytest.approx(flux, rel=1e-12)
+    assert flux > 1.0
+    gap = rep["tension_difference_N"] - rep["expected_difference_N"]
+    assert abs(gap - flux) < 0.1 * flux
+    assert "+ belt momentum flux mdot (v_tight - v_slack)" in text

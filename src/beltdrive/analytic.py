@@ -926,12 +926,8 @@ def run_cli(args: argparse.Namespace) -> int:
         ss = lsm.steady_state_of(drive, closure=closure, constitutive=getattr(args, "constitutive", "ancf"),
                                  centrifugal=not getattr(args, "no_centrifugal", False),
                                  bending=not getattr(args, "no_bending", False))
-    except GrossSlip as exc:
-        if drive is not None and not lsm.needs_layout_solver(drive):
-            print(f"gross slip: required torque {exc.required_Nm:.4g} N m exceeds capacity "
-                  f"{exc.capacity_Nm:.4g} N m", file=sys.stderr)
-        else:
-            print(str(exc), file=sys.stderr)
+    except GrossSlip as exc:  # the message names the pulley that slips on its whole wrap
+        print(str(exc), file=sys.stderr)
         return 3
     except GeometryError as exc:
         field_ = "belt.route" if drive is not None and drive.belt.route is not None else "pulleys"

@@ -476,7 +476,7 @@ def belt_path(
             )
     total = float(np.sum(wraps))
     if abs(total - TWO_PI) > _TURN_TOL:
-        raise GeometryError(_turning_message(c, m, wraps, total, names))
+        raise GeometryError(_turning_message(c, m, wraps, total, names, r))
 
     # assemble arcs and spans
     arcs: list[Arc] = []
@@ -628,8 +628,25 @@ def _general_path(c: np.ndarray, r: np.ndarray, sg: np.ndarray, names: Sequence[
                     names=tuple(names) if names else ())
 
 
+def _inside_neighbours_span(c: np.ndarray, r: np.ndarray, i: int) -> bool:
+    """Whether pulley ``i`` lies wholly on the inner side of the span its two neighbours on the
+    route would have without it (their common tangent, the loop's inside on its left): then
+    the belt cannot reach it on its inner side."""
+    n = len(r)
+    a_, b_ = (i - 1) % n, (i + 1) % n
+    d = c[b_] - c[a_]
+    D = math.hypot(d[0], d[1])
+    if D <= abs(r[a_] - r[b_]):
+        return False
+    u = d / D
+    w = np.array([u[1], -u[0]])
+    a = (r[a_] - r[b_]) / D
+    out = a * u + math.sqrt(max(0.0, 1.0 - a * a)) * w  # outward normal of that span
+    return float(out @ c[i]) + r[i] < float(out @ c[a_]) + r[a_] - 1e-12
+
+
 def _turning_message(c: np.ndarray, m: np.ndarray, wraps: np.ndarray, total: float,
-                     names: Sequence[str] | None) -> str:
+                     names: Sequence[str] | None, r: np.ndarray | None = None) -> str:
     """Explain a total turning != 2 pi: a clockwise route or a pulley inside the loop."""
     n = len(wraps)
     head = (f"the belt's tangent turns by {total / TWO_PI:g} x 2 pi around the route instead of "
@@ -643,6 +660,8 @@ def _turning_message(c: np.ndarray, m: np.ndarray, wraps: np.ndarray, total: flo
         return (f"{head}: the route goes clockwise around the layout; it must go "
                 f"counterclockwise (reverse the route)")
     bad = [i for i in range(n) if cross[i] < 0]
+    if r is not None and n >= 3:  # the pulleys the belt between their neighbours passes outside of
+        bad = [i for i in range(n) if _inside_neighbours_span(c, r, i)] or bad
     if not bad:
         t = np.stack([-m[:, 1], m[:, 0]], axis=1)
         tp = np.roll(t, 1, axis=0)

@@ -539,8 +539,8 @@ class _Layout:
         if need_driver and self.omega_d * self.sg[self.d] <= 0:  # (at rest the driver may stand still)
             raise AnalyticError(
                 f"pulleys.{pd.name}.drive: the driver's speed {self.omega_d:g} rad/s must move the belt "
-                f"forward along the route ({'positive' if self.sg[self.d] > 0 else 'negative'} for a "
-                f"{pd.wrap} wrap); the layout solver does not mirror a backwards-running drive")
+                f"forward along the route ({'positive for an inner' if self.sg[self.d] > 0 else 'negative for a back'} "
+                f"wrap); the layout solver does not mirror a backwards-running drive")
         self.C = self.rhoA * (abs(self.omega_d) * self.R[self.d]) ** 2 if centrifugal else 0.0
         tens = [i for i, p in enumerate(self.route) if p.tensioner is not None]
         if len(tens) > 1:

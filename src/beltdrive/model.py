@@ -501,19 +501,19 @@ class Drive(_Strict):
         names = [p.name for p in self.pulleys]
         dup = {n for n in names if names.count(n) > 1}
         if dup:
-            raise ValueError(f"pulley names must be unique: {sorted(dup)}")
+            raise ValueError(f"pulleys: the names must be unique ({sorted(dup)} used more than once)")
         if not self.pulleys and self.belt.ring is None:
-            raise ValueError("a belt with no pulleys needs belt.ring (its initial circle)")
+            raise ValueError("belt.ring: a belt with no pulleys needs it (its initial circle)")
         if self.pulleys and self.belt.ring is not None:
-            raise ValueError("belt.ring is only for a belt with no pulleys")
+            raise ValueError("belt.ring: only for a belt with no pulleys")
         if self.pulleys and len(self.pulleys) < 2:
-            raise ValueError("a closed belt needs at least two pulleys")
+            raise ValueError("pulleys: a closed belt needs at least two pulleys (or none, with belt.ring)")
         if self.belt.route is not None:
             unknown = [r for r in self.belt.route if r not in names]
             if unknown:
-                raise ValueError(f"belt.route names unknown pulleys {unknown}")
+                raise ValueError(f"belt.route: names unknown pulleys {unknown}")
             if sorted(self.belt.route) != sorted(names):
-                raise ValueError("belt.route must list every pulley exactly once")
+                raise ValueError("belt.route: must list every pulley exactly once")
         for i, a in enumerate(self.pulleys):
             for b in self.pulleys[i + 1:]:
                 ca = _geom_centre(a)

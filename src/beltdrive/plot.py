@@ -97,7 +97,7 @@ def _wrap_figure(run: Run, k: int):
     """Contact quantities over the wrap of pulley ``k`` in the averaging window."""
     from matplotlib.patches import Patch
 
-    from .report import in_running_direction, runs_against_route, zones_along_wrap
+    from .report import angle_range, in_running_direction, runs_against_route, zones_along_wrap
 
     plt = _pyplot()
     # a belt run against its route: wrap angles from where it arrives, friction in its running direction
@@ -139,7 +139,7 @@ def _wrap_figure(run: Run, k: int):
                 Patch(color=SLIP_COLOUR, alpha=0.3, label="slip zone")]
     axes[0].legend(handles=handles, loc="best", fontsize=8, ncol=2)
     axes[-1].set_xlabel("wrap angle from the belt's arrival point, in the running direction [deg]")
-    zones = ", ".join(f"{lab} {a:.0f}-{b:.0f} deg" for lab, a, b in z["zones"]) or "no contact in the window"
+    zones = ", ".join(f"{lab} {angle_range(a, b)}" for lab, a, b in z["zones"]) or "no contact in the window"
     axes[0].set_title(f"{run.drive.name}: contact on pulley '{name}', window {w0:g}-{w1:g} s\n{zones}",
                       fontsize=10)
     return fig

@@ -59,6 +59,13 @@ STICK_ZONE_START_DEG = 30.0
 STICK_ZONE_MIN_FRACTION = 0.9
 
 
+def angle_range(a_deg: float, b_deg: float) -> str:
+    """``"a to b deg"``, rounded to whole degrees, without a "-0": a zone that starts just before
+    the arrival point reads "-2 to 181 deg", not "-2-181"."""
+    a, b = (round(v) + 0 for v in (a_deg, b_deg))
+    return f"{a} to {b} deg"
+
+
 def zones_along_wrap(ds, pulley_index: int, window: tuple[float, float], n_bins: int = 36) -> dict:
     """Sticking fraction per angular bin along the wrap of one pulley over ``window``."""
     sel = ds.sel(time=slice(window[0], window[1]))
@@ -801,6 +808,11 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             "tight_N": tight, "slack_N": slack,
             "tension_difference_N": tight - slack,
             "expected_difference_N": load / Rb if load else None,
+            # the belt's momentum flux: its mass flow (rho A om_a R_a / lam_a, the arriving belt
+            # sticking to the driver) times the speed change between the spans (om_a R_a - om_b R_b);
+            # the pulleys' torque balance is R [(T_t - mdot v_t) - (T_s - mdot v_s)]
+            "momentum_flux_difference_N": (drive.belt.density_kg_m3 * drive.belt.area_m2 * om[names[a]] * Ra / lam_a
+                                           * (om[names[a]] * Ra - om[names[b]] * Rb)),
             "speed_loss_rad_s": loss,
             "speed_loss_creep_kinematics_rad_s": loss_kin,
             "speed_loss_creep_small_strain_rad_s": loss_lin,
@@ -891,6 +903,9 @@ def format_report(rep: dict) -> str:
         row("slack span tension", rep["slack_N"], "N")
         row("tight - slack", rep["tension_difference_N"], "N")
         row("load torque / R_driven", rep["expected_difference_N"], "N")
+        flux = rep.get("momentum_flux_difference_N")
+        if rep["expected_difference_N"] is not None and flux is not None and abs(flux) > 1e-3 * rep["expected_difference_N"]:
+            row("  + belt momentum flux mdot (v_tight - v_slack)", rep["expected_difference_N"] + flux, "N")
         row("speed loss (simulated)", rep["speed_loss_rad_s"], "rad/s")
         row("speed loss, creep kinematics, own tensions", rep["speed_loss_creep_kinematics_rad_s"], "rad/s")
         row("  same, small-strain (1+eps_s)/(1+eps_t)", rep["speed_loss_creep_small_strain_rad_s"], "rad/s")
@@ -927,7 +942,7 @@ def format_report(rep: dict) -> str:
     if rep.get("has_contact") is False:
         lines.append("  no contact (contact.enabled = false): no zones, penetration or contact forces")
     for name, zs in rep["zones"].items():
-        txt = ", ".join(f"{z[0]} {z[1]:.0f}-{z[2]:.0f} deg" for z in zs) or "-"
+        txt = ", ".join(f"{z[0]} {angle_range(z[1], z[2])}" for z in zs) or "-"
         lines.append(f"  zones on {name:<35} {txt}")
     if rep.get("sliding_whole_wrap") or rep.get("gross_slip"):
         gs = rep.get("gross_slip")
