@@ -51,6 +51,7 @@ def draw_layout(drive, png, path: BeltPath | None = None, spans: Sequence[dict] 
     ax.plot(np.append(pos[:, 0], pos[0, 0]), np.append(pos[:, 1], pos[0, 1]), "-", color="tab:blue",
             lw=2.0, label="belt centreline")
     # running direction arrows at span midpoints
+    label_at = []  # where the span labels go: inside the axes, clear of the title
     for k, sp in enumerate(path.spans):
         mid = 0.5 * (sp.start + sp.end)
         d = sp.direction
@@ -60,6 +61,7 @@ def draw_layout(drive, png, path: BeltPath | None = None, spans: Sequence[dict] 
             n = np.array([-d[1], d[0]])
             txt = f"{spans[k]['tension_N']:.0f} N"
             ax.text(*(mid - 0.022 * n), txt, fontsize=8, ha="center", va="center", color="tab:blue")
+            label_at.append(mid - 0.034 * n)
     for arc, p in zip(path.arcs, route):
         back = p.wrap == "back"
         c = arc.center
@@ -73,6 +75,9 @@ def draw_layout(drive, png, path: BeltPath | None = None, spans: Sequence[dict] 
             pv = np.asarray(p.tensioner.pivot_m, dtype=float)
             ax.plot([pv[0], c[0]], [pv[1], c[1]], "-", color="tab:red", lw=3.0, zorder=4, label="tensioner arm")
             ax.plot(*pv, "o", color="tab:red", ms=6, zorder=5)
+    if label_at:
+        ax.update_datalim(np.array(label_at))
+        ax.autoscale_view()
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
     ax.set_xlabel("x [m]")
