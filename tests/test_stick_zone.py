@@ -779,3 +779,57 @@ def test_report_adds_the_belt_momentum_flux_to_the_load_at_high_speed(tmp_path, 
     gap = rep["tension_difference_N"] - rep["expected_difference_N"]
     assert abs(gap - flux) < 0.1 * flux
     assert "+ belt momentum flux mdot (v_tight - v_slack)" in text
+
+
+def test_report_prints_the_window_means_where_no_check_does(tmp_path, capsys):
+    """Two speed-driven pulleys: neither the two-pulley check nor the layout theory applies, so
+    the report prints the run's own window means, each pulley's speed and torque and each span's
+    tension, as summary.json holds them."""
+    from beltdrive.cli import main
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    d = _paper_drive(20, t_end_s=0.004, output_interval_s=1e-3).model_dump(mode="json", exclude_none=True)
+    d["pulleys"][1]["drive"] = {"kind": "speed", "profile": {"type": "constant", "value": 0.0}}
+    path = tmp_path / "two_speed.toml"
+    path.write_text(drive_toml(parse_drive(d, name="two_speed")))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 0
+    text = capsys.readouterr().out
+    rep = steady_report(out)
+    s = json.loads((out / "summary.json").read_text())
+    assert "tight_N" not in rep and "layout_checks" not in rep
+    for name in ("driver", "driven"):
+        assert rep["pulley_means"][name]["torque_mean_Nm"] == s["pulleys"][name]["torque_mean_Nm"]
+        assert f"{name}: torque from outside (mean)" in text
+    for sp in s["spans"]:
+        assert f"span {sp['from']} -> {sp['to']} tension (mean)" in text
+    assert [sp["tension_mean_N"] for sp in rep["span_means"]] == [sp["tension_mean_N"] for sp in s["spans"]]
+
+
+def test_report_says_when_the_speed_driven_pulley_brakes(tmp_path, capsys):
+    """A motor (+45 N m on the torque-driven pulley) against a speed-held brake: the report keeps
+    calling the speed-driven pulley the driver, says that it takes power out of the belt, and
+    its torque and the speed loss are negative; the paper's drive has no such note."""
+    from beltdrive.cli import main
+    from beltdrive.report import steady_report
+    from beltdrive.toml_writer import drive_toml
+
+    for sign in (1.0, -1.0):
+        d = _paper_drive(20, integrator="moreau_jean", step_s=1e-4, t_end_s=0.4,
+                         output_interval_s=1e-3).model_dump(mode="json", exclude_none=True)
+        d["pulleys"][1]["drive"]["profile"]["value"] *= sign
+        path = tmp_path / f"d{sign:+.0f}.toml"
+        path.write_text(drive_toml(parse_drive(d, name="brake")))
+        out = tmp_path / f"out{sign:+.0f}"
+        assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+        capsys.readouterr()
+        assert main(["report", str(out)]) == 0
+        text = capsys.readouterr().out
+        rep = steady_report(out)
+        brakes = sign < 0
+        assert rep["driver_brakes"] is brakes
+        assert ("takes power out of the belt (a brake)" in text) is brakes
+        assert (rep["driver_torque_mean_Nm"] < 0) is brakes and (rep["speed_loss_rad_s"] < 0) is brakes

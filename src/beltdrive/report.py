@@ -804,6 +804,8 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             "window_steady": window_steady(loss_drift, loss_kin, om[names[b]]),
             "driver": names[a], "driven": names[b],
             "driver_torque_mean_Nm": tq[names[a]],
+            # the speed-driven pulley absorbs power: a motor on the torque-driven one drives the belt
+            "driver_brakes": bool(tq[names[a]] * om[names[a]] < 0.0),
             "driven_load_Nm": load,
             "tight_N": tight, "slack_N": slack,
             "tension_difference_N": tight - slack,
@@ -818,6 +820,10 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
             "speed_loss_creep_small_strain_rad_s": loss_lin,
         })
     rep["max_penetration_m"] = (summary.get("contact") or {}).get("max_penetration_m")
+    # every pulley's and span's window means (printed where no check above prints them)
+    rep["pulley_means"] = {n: {k: (summary["pulleys"].get(n) or {}).get(k) for k in ("omega_mean_rad_s", "torque_mean_Nm")}
+                           for n in names}
+    rep["span_means"] = [{"from": sp["from"], "to": sp["to"], "tension_mean_N": sp.get("tension_mean_N")} for sp in spans]
     layout = spans and (len(pul) != 2 or summary.get("tensioners")) and len(speed) == 1 and summary["status"] == "ok"
     if layout and against:
         rep["layout_checks_error"] = ("the belt runs against its route, which the layout theory's spans follow; "
@@ -898,6 +904,10 @@ def format_report(rep: dict) -> str:
                      "angles, zones and stick-zone numbers below are measured in the running direction, from where "
                      "the belt arrives on each pulley; creep kinematics takes the spans in the running direction")
     if "tight_N" in rep:
+        if rep.get("driver_brakes"):
+            lines.append(f"  note: the speed-driven pulley '{rep['driver']}' takes power out of the belt (a brake): the "
+                         f"report calls it the driver and '{rep['driven']}' the driven pulley, so its torque and the "
+                         "speed loss are negative (the belt runs from the torque-driven pulley)")
         row("driver torque (mean)", rep["driver_torque_mean_Nm"], "N m")
         row("tight span tension", rep["tight_N"], "N")
         row("slack span tension", rep["slack_N"], "N")
@@ -937,6 +947,12 @@ def format_report(rep: dict) -> str:
         lines.extend("  " + ln for ln in format_checks(rep["layout_checks"]).splitlines())
     elif "layout_checks_error" in rep:
         lines.append(f"  steady-state checks: no analytic steady state ({rep['layout_checks_error']})")
+    if "tight_N" not in rep and "layout_checks" not in rep:  # no check above printed them: the run's own means
+        for name, m in (rep.get("pulley_means") or {}).items():
+            row(f"{name}: speed (mean)", m["omega_mean_rad_s"], "rad/s")
+            row(f"{name}: torque from outside (mean)", m["torque_mean_Nm"], "N m")
+        for sp in rep.get("span_means") or []:
+            row(f"span {sp['from']} -> {sp['to']} tension (mean)", sp["tension_mean_N"], "N")
     for ln in rep.get("mesh_warnings") or []:
         lines.append(f"  warning: {ln}")
     if rep.get("has_contact") is False:
