@@ -157,3 +157,29 @@ def test_run_warns_of_a_rounded_output_interval_and_an_absurd_stretch():
     assert stretch_from_tension(EA, 550.0) - 1 < MAX_MOUNTED_STRAIN and warns(initial_tension_N=550.0) == []
     (w,) = warns(initial_tension_N=1e7)
     assert f"stretches the belt by {100 * (stretch_from_tension(EA, 1e7) - 1):.0f} %" in w and "units" in w
+
+
+def test_run_warns_of_moreau_jeans_transport_damping_at_high_belt_speed():
+    """beltdrive.preflight: theta > 1/2 dissipates (theta - 1/2) rho A v^4 h sum(phi/R) round the
+    wraps (by hand below); at 40 m/s with 10 N m, theta 0.6 and 5e-5 s that is 2.1 % of the load's
+    power and the run warns; at theta 0.503, with RK4 or at the paper's 4.9 m/s it does not."""
+    from beltdrive.preflight import MAX_TRANSPORT_DAMPING, run_warnings, transport_damping_W
+
+    def drive(omega, theta=0.6, integrator="moreau_jean"):
+        d = _two(0.08125, 0.08125, 0.253, 40, tension=300.0)
+        d["pulleys"][0]["drive"]["profile"]["value"] = omega
+        d["pulleys"][1]["drive"] = {"kind": "torque", "profile": {"type": "constant", "value": -10.0}}
+        d["solver"].update({"step_s": 5e-5, "t_end_s": 0.6})
+        if integrator == "moreau_jean":
+            d["solver"].update({"integrator": integrator, "theta": theta})
+        return parse_drive(d, "two")
+
+    damping, v, load = transport_damping_W(drive(492.3))
+    assert v == pytest.approx(492.3 * 0.08125) and load == pytest.approx(10.0 * 492.3)
+    by_hand = 0.1 * 1036.0 * 1e-4 * v**4 * 5e-5 * (2 * math.pi / 0.08125)  # wraps of pi on equal pulleys
+    assert damping == pytest.approx(by_hand, rel=1e-9)
+    assert damping / load == pytest.approx(0.021, abs=0.001) and damping / load > MAX_TRANSPORT_DAMPING
+    assert [w for w in run_warnings(drive(492.3)) if "damps the belt's transport" in w]
+    for quiet in (drive(492.3, theta=0.503), drive(492.3, integrator="rk4"), drive(60.0)):
+        assert not [w for w in run_warnings(quiet) if "damps the belt's transport" in w]
+    assert transport_damping_W(drive(492.3, integrator="rk4")) is None
