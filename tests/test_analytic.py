@@ -435,3 +435,30 @@ def test_plot_comparison(tmp_path):
     cmp = an.compare_with_simulation(_synthetic_results(), load_drive(EXAMPLE), "driven")
     out = an.plot_comparison(cmp, tmp_path / "cmp.png")
     assert out.exists() and out.stat().st_size > 0
+
+
+@pytest.mark.parametrize("settings", [
+    {"belt.thickness_m": 0.005},
+    {"belt.thickness_m": 0.004, "pulleys.driver.groove_angle_rad": 0.698, "pulleys.driven.groove_angle_rad": 0.698},
+])
+def test_two_pulley_theory_of_a_drive_takes_its_thickness_and_grooves(settings):
+    """``steady_state_from_drive`` (what ``compare_with_simulation`` and the report's ideal contact
+    use) runs the belt at the centreline radius and takes the groove's wedge factor, as the
+    simulation's contact does: on a two-pulley drive with unequal radii it is the layout theory
+    without bending stiffness."""
+    import tomllib
+
+    from beltdrive.layout_steady import layout_steady_state
+    from beltdrive.model import parse_drive
+    from beltdrive.sweep import apply_setting
+
+    data = tomllib.loads(EXAMPLE.read_text())
+    for k, v in {"pulleys.driven.radius_m": 0.12, "pulleys.driven.center_m": [0.35, 0.0], **settings}.items():
+        apply_setting(data, k, v)
+    drive = parse_drive(data)
+    two = an.steady_state_from_drive(drive).to_json_dict()
+    lay = layout_steady_state(drive, bending=False).to_json_dict()
+    for key in ("tight_N", "slack_N", "natural_length_m", "path_length_m", "driver_torque_Nm"):
+        assert two[key] == pytest.approx(lay[key], rel=1e-9), key
+    R = drive.pulleys[0].radius_m + 0.5 * settings["belt.thickness_m"]
+    assert two["pulleys"]["driver"]["radius_m"] == pytest.approx(R, rel=1e-12)

@@ -273,3 +273,19 @@ def test_an_interrupted_run_of_a_study_continues_from_its_checkpoint(tmp_path, m
     d["belt"]["initial_tension_N"] = 500.0
     other = run_job(drive_toml(parse_drive(d)), str(tmp_path / "run"))
     assert other["status"] == "ok" and other["resumed"] is False
+
+
+def test_a_tensioner_without_equilibrium_is_rejected_before_any_run(tmp_path, capsys):
+    """A swept preload that drives the arm against its stop (no balance with the mounted belt
+    anywhere in its range) is named, as ``beltdrive run`` names it, before any run starts (no
+    worker tracebacks)."""
+    from beltdrive.cli import main
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "tensioner_three_pulley.toml"
+    out = tmp_path / "study"
+    rc = main(["sweep", str(example), "--set", "pulleys.tensioner.tensioner.preload_Nm=-12,-40",
+               "--set", "solver.t_end_s=0.001", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert "preload_Nm=-40" in err and "no equilibrium in its range" in err and "preload_Nm=-12" not in err
+    assert "Traceback" not in err and not out.exists()

@@ -352,6 +352,29 @@ def test_run_takes_a_tensioner_and_report_prints_the_layout_checks(tmp_path, cap
         for k, name in enumerate(ds["pulley"].values):
             assert summary["pulleys"][str(name)]["omega_window_drift_rad_s"] == pytest.approx(
                 second[k] - first[k], rel=1e-12, abs=1e-12)
+    # the views (animate) draw the tensioner pulley where its arm holds it: the belt's closed
+    # contact points on it lie at its radius from that centre (at center_m they would not: the run
+    # starts from the rest equilibrium of belt and arm)
+    from beltdrive.engine.constants import SET_OPEN
+    from beltdrive.rundata import load_run
+
+    run = load_run(out)
+    k = list(run.ds["pulley"].values).index("tensioner")
+    pt = d["pulleys"][k]
+    i = run.ds.sizes["time"] - 1
+    phi = float(run.ds["arm_angle_rad"].values[i, 0])
+    L = np.hypot(*(np.array(pt["center_m"]) - pt["tensioner"]["pivot_m"]))
+    c = run.pulley_centres(i)[k]
+    assert c == pytest.approx(np.array(pt["tensioner"]["pivot_m"]) + L * np.array([np.cos(phi), np.sin(phi)]), abs=1e-12)
+    R = pt["radius_m"] + 0.5 * d["belt"].get("thickness_m", 0.0)
+    dist = []
+    for j in range(run.ds.sizes["time"]):
+        closed = (run.ds["contact_pulley"].values[j] == k) & (run.ds["contact_set"].values[j] != SET_OPEN)
+        dist += list(np.hypot(*(run.contact_points(j)[closed] - run.pulley_centres(j)[k]).T))
+    assert len(dist) >= 5
+    # within the penetration of the first landings at 30 elements (measured: 0.03-0.3 mm)
+    assert np.abs(np.array(dist) - R).max() < 5e-4
+    assert np.hypot(*(c - pt["center_m"])) > 5e-4  # not where the drive file put it (measured 0.89 mm off)
     capsys.readouterr()
     assert beltdrive_main(["report", str(out)]) == 0
     text = capsys.readouterr().out

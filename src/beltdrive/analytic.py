@@ -715,19 +715,22 @@ def steady_state_from_drive(drive, closure: str = "length", constitutive: str = 
                             centrifugal: bool = True) -> SteadyState:
     """:func:`steady_state` for a :class:`beltdrive.model.Drive` (the file ``run`` reads).
 
-    EA = E A, rhoA = rho A, mu = ``Pulley.friction`` (sliding), speeds and
-    torques = the profiles' final values (:func:`final_value`), T0 or the
-    natural length from ``[belt]``.  Eccentricity, damping, bending stiffness,
-    gravity and ``belt.initial_speed_m_s`` are ignored.
+    EA = E A, rhoA = rho A, the radii those of the belt's centreline
+    (:meth:`Drive.centreline_radius_m`, radius + thickness / 2, where the contact acts in the
+    simulation), mu = ``Pulley.friction`` (sliding) times the groove's wedge factor (as the
+    simulation's contact takes it), speeds and torques = the profiles' final values
+    (:func:`final_value`), T0 or the natural length from ``[belt]``.  Eccentricity, damping,
+    bending stiffness, gravity and ``belt.initial_speed_m_s`` are ignored
+    (:func:`beltdrive.layout_steady.steady_state_of` takes bending and bearing damping in).
     """
     i1, i2 = _drive_roles(drive)
     p1, p2 = drive.pulleys[i1], drive.pulleys[i2]
     b = drive.belt
     D = math.hypot(p2.center_m[0] - p1.center_m[0], p2.center_m[1] - p1.center_m[1])
     return steady_state(
-        R1=p1.radius_m, R2=p2.radius_m, center_distance=D,
+        R1=drive.centreline_radius_m(p1), R2=drive.centreline_radius_m(p2), center_distance=D,
         EA=b.youngs_modulus_Pa * b.area_m2, rho_A=b.density_kg_m3 * b.area_m2,
-        mu1=p1.mu_sliding, mu2=p2.mu_sliding,
+        mu1=p1.mu_sliding * p1.wedge_factor, mu2=p2.mu_sliding * p2.wedge_factor,
         omega1=final_value(p1.drive.profile), load_torque=final_value(p2.drive.profile),
         T0=b.initial_tension_N, natural_length=b.natural_length_m,
         closure=closure, constitutive=constitutive, names=(p1.name, p2.name), centrifugal=centrifugal,

@@ -79,12 +79,23 @@ class Run:
         return self._system
 
     def pulley_centres(self, i: int) -> np.ndarray:
-        """(n_pulleys, 2) geometric centres at sample ``i`` [m] (Eq. 15)."""
-        from .engine.bodies import pulley_centres
+        """(n_pulleys, 2) geometric centres at sample ``i`` [m]: Eq. (15) for a pulley on a fixed
+        bearing, and where its arm holds it for a tensioner pulley (the engine's
+        :func:`beltdrive.engine.bodies.wheel_centres` of the body coordinates recorded at ``i``:
+        the pulleys' angles ``theta_rad``, the arms' angles ``arm_angle_rad``)."""
+        from .engine.bodies import wheel_centres
+        from .engine.constants import BODY_ARM
 
-        pul = self.system.model.pulleys
-        theta = np.ascontiguousarray(self.ds["theta_rad"].values[i], dtype=float)
-        return pulley_centres(theta, pul.P, pul.ecc)
+        model = self.system.model
+        bodies = model.bodies
+        qb = np.zeros(int(np.sum(bodies.ndof)))
+        theta = self.ds["theta_rad"].values[i]
+        arm = self.ds["arm_angle_rad"].values[i] if "arm_angle_rad" in self.ds else None
+        for b in range(bodies.kind.shape[0]):
+            qb[bodies.dof0[b]] = theta[bodies.wheel[b]]  # a pulley's angle: the body's first coordinate
+            if bodies.kind[b] == BODY_ARM:
+                qb[bodies.dof0[b] + 1] = arm[bodies.arm[b]]
+        return wheel_centres(model, qb)
 
     def belt_curve(self, i: int, per_element: int = 8) -> np.ndarray:
         """(n_elements, per_element + 1, 2) points of the belt's centre line at sample ``i``: the

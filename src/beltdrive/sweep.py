@@ -261,20 +261,26 @@ def _follow_end_time(data: dict, point: dict) -> None:
 
 
 def _check_geometry(drive: Drive) -> None:
-    """The belt path of the drive exists (the check ``beltdrive run`` makes when it compiles)."""
+    """The checks ``beltdrive run`` makes when it builds the drive, before any run starts: the
+    belt path exists (:func:`beltdrive.engine.build.belt_path_of`) and a tensioner arm balances
+    the mounted belt somewhere in its range (:func:`beltdrive.layout_steady.rest_state`)."""
     if not drive.pulleys:
         return
-    from .geometry import GeometryError, belt_path
-    from .model import _geom_centre
+    from .analytic import AnalyticError
+    from .engine.build import belt_path_of
+    from .geometry import GeometryError
+    from .layout_steady import rest_state
 
-    route = drive.route
     try:
-        belt_path([_geom_centre(p) for p in route], [p.radius_m for p in route], names=[p.name for p in route])
+        if any(p.tensioner is not None for p in drive.pulleys):
+            rest_state(drive)  # its message names the field
+        else:
+            belt_path_of(drive)
     except GeometryError as exc:
         field_ = "belt.route" if drive.belt.route is not None else "pulleys"
         raise DriveFileError(f"{field_}: {exc}") from None
-    except TypeError:  # pragma: no cover - another signature: leave the check to the run
-        pass
+    except AnalyticError as exc:
+        raise DriveFileError(str(exc)) from None
 
 
 # --------------------------------------------------------------------------- one run (worker side)
