@@ -833,3 +833,24 @@ def test_report_says_when_the_speed_driven_pulley_brakes(tmp_path, capsys):
         assert rep["driver_brakes"] is brakes
         assert ("takes power out of the belt (a brake)" in text) is brakes
         assert (rep["driver_torque_mean_Nm"] < 0) is brakes and (rep["speed_loss_rad_s"] < 0) is brakes
+
+
+def test_report_warns_when_the_drive_file_is_not_the_runs(tmp_path, capsys):
+    """``beltdrive report DIR --drive FILE`` with the run's own drive says nothing more; with
+    another drive (here 20 N m more load) it warns that the checks compare the run with it."""
+    from beltdrive.cli import main
+    from beltdrive.toml_writer import drive_toml
+
+    drive = _paper_drive(20, t_end_s=0.004, output_interval_s=1e-3)
+    own = tmp_path / "own.toml"
+    own.write_text(drive_toml(drive))
+    d = drive.model_dump(mode="json", exclude_none=True)
+    d["pulleys"][1]["drive"]["profile"]["value"] -= 20.0
+    other = tmp_path / "other.toml"
+    other.write_text(drive_toml(parse_drive(d, name="other")))
+    out = tmp_path / "out"
+    assert main(["run", str(own), "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    for f, warns in ((own, False), (other, True)):
+        assert main(["report", str(out), "--drive", str(f)]) == 0
+        assert ("is not the drive this run simulated" in capsys.readouterr().out) is warns

@@ -43,8 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "DIR/results.nc; the drive file and --t-end must be those the run was started with")
     run.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
     run.add_argument("--engine", choices=("compiled",), default="compiled",
-                     help="the engine: compiled (Numba; the first run on a machine compiles it, about a "
-                     "minute, cached afterwards), the only one; kept for compatibility")
+                     help="the engine: compiled (Numba; the first run on a machine compiles it, about three "
+                     "minutes, cached afterwards), the only one; kept for compatibility")
     rep = sub.add_parser(
         "report",
         help="steady-state checks of a finished run (torques, span tensions, creep, stick/slip zones)",

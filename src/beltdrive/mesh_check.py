@@ -120,7 +120,7 @@ def wrap_resolution(drive) -> list[WrapResolution]:
             warn.append(f"the wrap holds {pts:.1f} contact points (fewer than {MIN_POINTS_ON_WRAP:g}): its zones and "
                         f"contact distributions are not resolved")
         if share is not None and lam is not None and share > BENDING_SHARE_LIMIT and L > lam:
-            warn.append(f"bending takes {100 * share:.1f} % of the tension (EI/(R^2 T0), more than "
+            warn.append(f"bending takes {100 * share:.3g} % of the tension (EI/(R^2 T0), more than "
                         f"{100 * BENDING_SHARE_LIMIT:g} %) and the elements are longer than the bending length "
                         f"sqrt(EI/T0) = {1e3 * lam:.1f} mm over which the belt lands: the landing is not resolved "
                         f"({math.ceil(path.length / lam)} elements or more for sqrt(EI/T0))")

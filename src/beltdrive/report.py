@@ -740,18 +740,21 @@ def steady_report(out_dir: str | Path, drive_file: str | Path | None = None) -> 
     summary = json.loads((out / "summary.json").read_text())
     with xr.open_dataset(out / "results.nc") as ds:
         ds = ds.load()
+    run_drive = parse_drive(json.loads(ds.attrs["drive_json"]))
     if drive_file is not None:
         from .model import load_drive
 
         drive = load_drive(drive_file)
     else:
-        drive = parse_drive(json.loads(ds.attrs["drive_json"]))
+        drive = run_drive
     window = tuple(summary["window_s"])
     pul = drive.pulleys
     names = [p.name for p in pul]
     EA = drive.belt.youngs_modulus_Pa * drive.belt.area_m2
     rep: dict = {"drive": drive.name, "window_s": list(window), "status": summary["status"],
                  "contact": summary.get("contact"), "performance": summary["performance"]}
+    # a drive file given instead of the run's own that describes another drive (name aside)
+    rep["drive_file_differs"] = (drive.model_dump(exclude={"name"}) != run_drive.model_dump(exclude={"name"}))
     spans = summary.get("spans", [])
     speed = [i for i, p in enumerate(pul) if p.drive.kind == "speed"]
     against = runs_against_route(drive, summary)
@@ -898,6 +901,9 @@ def format_report(rep: dict) -> str:
     def row(label, value, unit="", fmt="{:.6g}"):
         lines.append(f"  {label:<44} {fmt.format(value) if value is not None else '-':>14} {unit}")
 
+    if rep.get("drive_file_differs"):
+        lines.append("  warning: the drive file given with --drive is not the drive this run simulated (results.nc "
+                     "holds that one): the checks below compare the run with another drive")
     if rep.get("runs_against_route"):
         ag = rep["runs_against_route"]
         lines.append(f"  the belt runs against its route ({ag['pulley']} turns at {ag['omega_rad_s']:.6g} rad/s): the wrap "

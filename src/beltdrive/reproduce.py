@@ -942,7 +942,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "Dask cluster by default) and write one PNG per figure (Figs. 6-14), the data behind each (NetCDF), "
         "convergence figures and DIR/report.md with the table of the paper's numbers beside beltdrive's. Runs "
         "that completed before (DIR/runs/) with the same drive are skipped. On 2 idle cores the full report "
-        "takes about 20 minutes (estimated from its parts), --quick 2-5 (both much longer on a loaded machine).",
+        "takes about 40 minutes (about 4700 s of CPU over 2 workers, README), --quick 2-5 (both much longer on a "
+        "loaded machine).",
     )
     p.add_argument("--quick", action="store_true",
                    help="coarser meshes and shorter runs (steady runs to 0.8 s, 20/32/40 elements, excitation to 1.2 s)")
@@ -981,6 +982,7 @@ def run_cli(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 130
     bad = [r for r in res["results"].values() if not r.ok]
-    print(f"reproduce: {len(res['figures'])} figures and {res['report']} in {res['wall_s']:.0f} s"
+    n = len(res['figures'])
+    print(f"reproduce: {n} figure{'' if n == 1 else 's'} and {res['report']} in {res['wall_s']:.0f} s"
           + (f"; {len(bad)} runs did not complete" if bad else ""), file=sys.stderr)
     return 1 if bad else 0
