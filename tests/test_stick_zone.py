@@ -513,6 +513,14 @@ def test_a_belt_running_against_its_route_has_its_contact_measured_from_where_it
         assert sums[-1.0]["pulleys"][name]["stick_friction_scatter_ratio"] == pytest.approx(r["ratio"], rel=1e-12)
     assert main(["plot", str(tmp_path / "out-1")]) == 0
     assert (tmp_path / "out-1" / "plots" / "wrap_driver.png").exists()
+    # export's wrap tables too: the reversed run's first bins stick, as the forward run's
+    import csv
+
+    for sign in ("+1", "-1"):
+        assert main(["export", str(tmp_path / f"out{sign}"), "--csv"]) == 0
+    rows = {sign: list(csv.DictReader((tmp_path / f"out{sign}" / "csv" / "wrap_driver.csv").open()))
+            for sign in ("+1", "-1")}
+    assert [r["zone"] for r in rows["-1"][:20]] == [r["zone"] for r in rows["+1"][:20]] == ["stick"] * 20
 
 
 def test_the_place_means_line_splits_couple_and_mean():

@@ -82,10 +82,12 @@ def export_csv(run: Run, out_dir: str | Path) -> list[Path]:
         header = ["time [s]"] + [f"X={xi:.6g} m [N]" for xi in x]
         written.append(_write(out / "axial_force.csv", header, [t] + list(ds["axial_force_N"].values.T)))
     if run.has_contact:
-        from .report import zones_along_wrap
+        from .report import in_running_direction, runs_against_route, zones_along_wrap
 
+        # a belt run against its route: wrap angles from where it arrives, as report and plot
+        wrap_ds = in_running_direction(ds, run.drive, runs_against_route(run.drive, run.summary))
         for k, name in enumerate(run.pulley_names):
-            z = zones_along_wrap(ds, k, run.window)
+            z = zones_along_wrap(wrap_ds, k, run.window)
             edges = np.asarray(z["edges_deg"])
             path = out / f"wrap_{safe_name(name)}.csv"
             with path.open("w", newline="") as f:
