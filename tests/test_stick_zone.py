@@ -308,6 +308,22 @@ def _paper_drive(elements: int, **solver):
     return parse_drive(data, name="paper")
 
 
+def _run_turned(tmp_path, sign: float, **solver) -> Path:
+    """``beltdrive run`` of the paper's drive at 20 elements (``solver`` keys set) with every
+    pulley's speed and torque times ``sign`` (-1: the belt runs against its route); its folder."""
+    from beltdrive.cli import main
+    from beltdrive.toml_writer import drive_toml
+
+    d = _paper_drive(20, **solver).model_dump(mode="json", exclude_none=True)
+    for p in d["pulleys"]:
+        p["drive"]["profile"]["value"] *= sign
+    path = tmp_path / f"d{sign:+.0f}.toml"
+    path.write_text(drive_toml(parse_drive(d, name="paper")))
+    out = tmp_path / f"out{sign:+.0f}"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
 def test_ideal_point_contact_keeps_the_stick_slip_boundary_in_the_ratio():
     """The issue's measure on an ideal point contact (creep theory's forces lumped exactly at the
     contact points, :func:`ideal_stick_friction_scatter`; docs/stick_zone_friction.md, item 16): its core
@@ -439,18 +455,10 @@ def test_report_of_a_belt_running_against_its_route_mirrors_the_forward_run(tmp_
     running direction, so that its creep kinematics are the forward run's with the sign turned."""
     from beltdrive.cli import main
     from beltdrive.report import steady_report
-    from beltdrive.toml_writer import drive_toml
 
     reps = {}
     for sign in (1.0, -1.0):
-        drive = _paper_drive(20, t_end_s=0.02, output_interval_s=1e-3)
-        d = drive.model_dump(mode="json", exclude_none=True)
-        for p in d["pulleys"]:
-            p["drive"]["profile"]["value"] *= sign
-        path = tmp_path / f"d{sign:+.0f}.toml"
-        path.write_text(drive_toml(parse_drive(d, name="paper")))
-        out = tmp_path / f"out{sign:+.0f}"
-        assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+        out = _run_turned(tmp_path, sign, t_end_s=0.02, output_interval_s=1e-3)
         capsys.readouterr()
         assert main(["report", str(out)]) == 0
         reps[sign] = (steady_report(out), capsys.readouterr().out)
@@ -483,18 +491,10 @@ def test_a_belt_running_against_its_route_has_its_contact_measured_from_where_it
     route its stick zone would start where the belt leaves the pulley."""
     from beltdrive.cli import main
     from beltdrive.report import steady_report
-    from beltdrive.toml_writer import drive_toml
 
     reps, sums = {}, {}
     for sign in (1.0, -1.0):
-        drive = _paper_drive(20, integrator="moreau_jean", step_s=1e-4, t_end_s=0.5, output_interval_s=1e-3)
-        d = drive.model_dump(mode="json", exclude_none=True)
-        for p in d["pulleys"]:
-            p["drive"]["profile"]["value"] *= sign
-        path = tmp_path / f"d{sign:+.0f}.toml"
-        path.write_text(drive_toml(parse_drive(d, name="paper")))
-        out = tmp_path / f"out{sign:+.0f}"
-        assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 0
+        out = _run_turned(tmp_path, sign, integrator="moreau_jean", step_s=1e-4, t_end_s=0.5, output_interval_s=1e-3)
         reps[sign] = steady_report(out)
         sums[sign] = json.loads((out / "summary.json").read_text())
     fwd, rev = reps[1.0], reps[-1.0]
