@@ -286,6 +286,9 @@ def test_export_csv(run_dir, tmp_path, capsys):
         np.testing.assert_allclose(data[:, 0], ds["time"].values, rtol=1e-9)
         np.testing.assert_allclose(data[:, head.index("driven angular velocity [rad/s]")],
                                    ds["omega_rad_s"].values[:, 1], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(data[:, head.index("driver hub load [N]")], ds["hub_load_N"].values[:, 0],
+                                   rtol=1e-9, atol=1e-9)
+        assert "driven hub load y [N]" in head
         j = [f"{sp['from']} -> {sp['to']}" for sp in s["spans"]].index("driven -> driver")
         np.testing.assert_allclose(data[:, head.index("span driven -> driver tension [N]")],
                                    ds["span_tension_N"].values[:, j], rtol=1e-9)

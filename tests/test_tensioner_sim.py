@@ -375,6 +375,14 @@ def test_run_takes_a_tensioner_and_report_prints_the_layout_checks(tmp_path, cap
     # within the penetration of the first landings at 30 elements (measured: 0.03-0.3 mm)
     assert np.abs(np.array(dist) - R).max() < 5e-4
     assert np.hypot(*(c - pt["center_m"])) > 5e-4  # not where the drive file put it (measured 0.89 mm off)
+    # export writes the arm's angle, rate and torque beside the pulleys' columns
+    import csv
+
+    assert beltdrive_main(["export", str(out), "--csv"]) == 0
+    rows = list(csv.reader((out / "csv" / "timeseries.csv").open()))
+    col = rows[0].index("tensioner arm angle [rad]")
+    assert "tensioner arm torque [N m]" in rows[0]
+    np.testing.assert_allclose([float(r[col]) for r in rows[1:]], run.ds["arm_angle_rad"].values[:, 0], rtol=1e-9)
     capsys.readouterr()
     assert beltdrive_main(["report", str(out)]) == 0
     text = capsys.readouterr().out

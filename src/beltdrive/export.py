@@ -5,7 +5,9 @@ sample, numbers with 10 significant digits:
 
 * ``timeseries.csv``: ``time [s]``, then for every pulley ``<pulley> angle [rad]``,
   ``<pulley> angular velocity [rad/s]``, ``<pulley> drive torque [N m]`` (applied, or joint
-  torque of a speed drive), ``<pulley> belt torque [N m]``; for every span
+  torque of a speed drive), ``<pulley> belt torque [N m]``, with contact ``<pulley> hub load
+  [N]`` and its components ``hub load x [N]``, ``hub load y [N]``; for every tensioner
+  ``<pulley> arm angle [rad]``, ``arm angular velocity [rad/s]``, ``arm torque [N m]``; for every span
   ``span <from> -> <to> tension [N]``; ``belt kinetic energy [J]``, ``belt strain energy [J]``;
 * ``axial_force.csv``: ``time [s]``, then the axial force at every recorded belt point,
   ``X=<material coordinate> m [N]``;
@@ -34,6 +36,16 @@ _PULLEY_COLUMNS = (
     ("omega_rad_s", "angular velocity"),
     ("drive_torque_Nm", "drive torque"),
     ("belt_torque_Nm", "belt torque"),
+    ("hub_load_N", "hub load"),
+    ("hub_load_x_N", "hub load x"),
+    ("hub_load_y_N", "hub load y"),
+)
+
+#: per tensioner arm: results.nc variable and column name
+_ARM_COLUMNS = (
+    ("arm_angle_rad", "arm angle"),
+    ("arm_rate_rad_s", "arm angular velocity"),
+    ("arm_torque_Nm", "arm torque"),
 )
 
 
@@ -68,6 +80,12 @@ def export_csv(run: Run, out_dir: str | Path) -> list[Path]:
             if var in ds.variables:
                 header.append(f"{name} {label} [{unit_label(ds[var].attrs['units'])}]")
                 cols.append(ds[var].values[:, k])
+    if "tensioner" in ds.coords:
+        for a, arm in enumerate(str(x) for x in ds["tensioner"].values):
+            for var, label in _ARM_COLUMNS:
+                if var in ds.variables:
+                    header.append(f"{arm} {label} [{unit_label(ds[var].attrs['units'])}]")
+                    cols.append(ds[var].values[:, a])
     if "span_tension_N" in ds.variables:
         for j, lab in enumerate(run.span_labels()):
             header.append(f"span {lab} tension [N]" if not lab.startswith("span ") else f"{lab} tension [N]")
