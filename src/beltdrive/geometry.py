@@ -450,19 +450,15 @@ def belt_path(
     m = np.empty((n, 2))
     for i in range(n):
         j = (i + 1) % n
-        d = c[j] - c[i]
-        D = math.hypot(d[0], d[1])
-        if D <= abs(r[i] - r[j]):
+        normal = _span_normal(c[i], c[j], r[i], r[j])
+        if normal is None:
+            D = math.hypot(*(c[j] - c[i]))
             raise GeometryError(
                 f"pulleys {_label(i, names)} and {_label(j, names)} are consecutive on the route "
                 f"but one lies inside the other (centre distance {D:g} m <= |R1 - R2| = "
                 f"{abs(r[i] - r[j]):g} m): the belt has no free span between them"
             )
-        u = d / D
-        w = np.array([u[1], -u[0]])  # u rotated by -90 deg
-        a = (r[i] - r[j]) / D
-        b = math.sqrt(max(0.0, 1.0 - a * a))
-        m[i] = a * u + b * w
+        m[i] = normal
 
     # wrap of pulley i: from m_{i-1} (arrival) to m_i (departure), counterclockwise
     ang = np.arctan2(m[:, 1], m[:, 0])
@@ -628,21 +624,27 @@ def _general_path(c: np.ndarray, r: np.ndarray, sg: np.ndarray, names: Sequence[
                     names=tuple(names) if names else ())
 
 
+def _span_normal(ci: np.ndarray, cj: np.ndarray, ri: float, rj: float) -> np.ndarray | None:
+    """Unit direction from a pulley's centre to the tangent point of the inner-wrap span from
+    pulley i to pulley j (the outward normal of the span: the loop's inside on its left); None
+    where one pulley lies inside the other."""
+    d = cj - ci
+    D = math.hypot(d[0], d[1])
+    if D <= abs(ri - rj):
+        return None
+    u = d / D
+    w = np.array([u[1], -u[0]])  # u rotated by -90 deg
+    a = (ri - rj) / D
+    return a * u + math.sqrt(max(0.0, 1.0 - a * a)) * w
+
+
 def _inside_neighbours_span(c: np.ndarray, r: np.ndarray, i: int) -> bool:
     """Whether pulley ``i`` lies wholly on the inner side of the span its two neighbours on the
-    route would have without it (their common tangent, the loop's inside on its left): then
-    the belt cannot reach it on its inner side."""
+    route would have without it: then the belt cannot reach it on its inner side."""
     n = len(r)
     a_, b_ = (i - 1) % n, (i + 1) % n
-    d = c[b_] - c[a_]
-    D = math.hypot(d[0], d[1])
-    if D <= abs(r[a_] - r[b_]):
-        return False
-    u = d / D
-    w = np.array([u[1], -u[0]])
-    a = (r[a_] - r[b_]) / D
-    out = a * u + math.sqrt(max(0.0, 1.0 - a * a)) * w  # outward normal of that span
-    return float(out @ c[i]) + r[i] < float(out @ c[a_]) + r[a_] - 1e-12
+    out = _span_normal(c[a_], c[b_], r[a_], r[b_])
+    return out is not None and float(out @ c[i]) + r[i] < float(out @ c[a_]) + r[a_] - 1e-12
 
 
 def _turning_message(c: np.ndarray, m: np.ndarray, wraps: np.ndarray, total: float,

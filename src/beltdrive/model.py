@@ -80,8 +80,7 @@ def _as_tuple(v):
 
 
 #: a pair of numbers, written as a TOML array [x, y]
-Pair = Annotated[tuple[float, float], BeforeValidator(_as_tuple)]
-Vec2 = Pair
+Vec2 = Annotated[tuple[float, float], BeforeValidator(_as_tuple)]
 PosFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
 
@@ -232,7 +231,7 @@ class Tensioner(_Strict):
     preload_Nm: float
     damping_N_m_s: NonNegFloat = 0.0
     friction_torque_Nm: NonNegFloat = 0.0
-    angle_range_rad: Pair
+    angle_range_rad: Vec2
 
     @field_validator("angle_range_rad")
     @classmethod
@@ -461,7 +460,7 @@ class Solver(_Strict):
 class Output(_Strict):
     """What to record.  ``window_s`` = [start, end] of the steady-state averaging window."""
 
-    window_s: Pair | None = None
+    window_s: Vec2 | None = None
     nodes: bool = True
     belt_points_per_element: Annotated[int, Field(ge=1, le=8)] = 1
     #: samples held in memory before they are appended to results.nc
